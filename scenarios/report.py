@@ -1,0 +1,571 @@
+"""Outputs of one run: summary.json, CSV/JSONL/AVR logs, two PNGs, the terminal table.
+
+:func:`write_outputs` writes a run directory::
+
+    summary.json       scenarios.metrics.summarise(...), sorted keys, indent 2
+    trajectories.csv   truth, see scenarios.record
+    tracks.csv         every agent's track estimates (for replay and RMSE)
+    events.jsonl       agent events
+    adsb.log           every frame as timestamped AVR
+    trajectories.png   top-down x/y (km), in the spirit of the paper's Figs. 9a-12a
+    separation.png     separation against time per pair, as in Figs. 9b-12b
+
+Plots draw on a :class:`matplotlib.figure.Figure` with an explicit Agg canvas:
+no pyplot, no global backend switch, so importing this module (or plotting
+from a runner thread) changes nothing for anyone else in the process.
+matplotlib is imported inside the plotting functions to keep the import of
+this module cheap for processes that only want :func:`format_table`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from scenarios.metrics import TruthGrid, separation_series, truth_grid
+from scenarios.record import (
+    Record,
+    jsonable,
+    write_adsb_log,
+    write_events_jsonl,
+    write_tracks_csv,
+    write_trajectories_csv,
+)
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "MAX_CIRCLE_PAIRS",
+    "MAX_SEPARATION_PAIRS",
+    "format_table",
+    "plot_separation",
+    "plot_trajectories",
+    "write_outputs",
+    "write_summary_json",
+]
+
+DPI = 120
+MAX_SEPARATION_PAIRS = 12  # separation.png shows the closest pairs only, and says so
+MAX_CIRCLE_PAIRS = 6  # protected circles for the closest pairs within 2 R
+_CIRCLE_RANGE_R = 2.0
+
+
+def write_summary_json(path: str | Path, summary: Mapping[str, Any]) -> None:
+    """Write ``summary`` as JSON with sorted keys and indent 2 (byte-stable for equal input)."""
+    text = json.dumps(jsonable(dict(summary), 3), sort_keys=True, indent=2, allow_nan=False)
+    Path(path).write_text(text + "\n", encoding="utf-8")
+
+
+# --------------------------------------------------------------------------- plotting helpers
+
+
+def _new_figure(width_in: float, height_in: float) -> Figure:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width_in, height_in), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Figure, path: str | Path) -> None:
+    fig.savefig(path, dpi=DPI, metadata={"Software": None})
+
+
+def _colours(n: int) -> list[Any]:
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab10" if n <= 10 else "tab20"]
+    return [cmap(i % cmap.N) for i in range(max(n, 1))]
+
+
+def _grid(record: Record, grid: TruthGrid | None) -> TruthGrid:
+    return grid if grid is not None else truth_grid(record.truth)
+
+
+def _horizontal_m(scenario_dict: Mapping[str, Any], summary: Mapping[str, Any]) -> float:
+    sep = summary.get("separation") or scenario_dict.get("separation") or {}
+    return float(sep["horizontal_m"])
+
+
+def _vertical_m(scenario_dict: Mapping[str, Any], summary: Mapping[str, Any]) -> float:
+    sep = summary.get("separation") or scenario_dict.get("separation") or {}
+    value = sep.get("vertical_m")
+    return np.inf if value is None else float(value)
+
+
+def _goal_xy(scenario_dict: Mapping[str, Any], aircraft_id: str) -> tuple[float, float] | None:
+    for entry in scenario_dict.get("uavs") or []:
+        if isinstance(entry, Mapping) and str(entry.get("id")) == aircraft_id:
+            goal = entry.get("goal_m")
+            if goal is not None and len(goal) >= 2:
+                return float(goal[0]), float(goal[1])
+    return None
+
+
+def _position_at(grid: TruthGrid, column: int, t_s: float) -> tuple[float, float] | None:
+    """Position (m) of aircraft ``column`` at ``t_s``, linear between recorded steps."""
+    xy = grid.pos_m[:, column, 0:2]
+    ok = np.isfinite(xy).all(axis=1)
+    if not ok.any():
+        return None
+    t = grid.times_s[ok]
+    return float(np.interp(t_s, t, xy[ok, 0])), float(np.interp(t_s, t, xy[ok, 1]))
+
+
+def _empty_axes(ax: Axes, message: str) -> None:
+    ax.text(0.5, 0.5, message, ha="center", va="center", transform=ax.transAxes)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _title(scenario_dict: Mapping[str, Any], summary: Mapping[str, Any], what: str) -> str:
+    name = summary.get("scenario") or scenario_dict.get("name") or "scenario"
+    min_sep = summary.get("min_separation_m")
+    sep_text = "n/a" if min_sep is None else f"{min_sep / 1000.0:.3f} km"
+    return f"{name}: {what}\nmin separation {sep_text}, LoS pairs {summary.get('los_count', 0)}"
+
+
+# --------------------------------------------------------------------------- trajectories
+
+
+def plot_trajectories(
+    path: str | Path,
+    scenario_dict: Mapping[str, Any],
+    record: Record,
+    summary: Mapping[str, Any],
+    *,
+    grid: TruthGrid | None = None,
+) -> None:
+    """Top-down trajectories in km, as in the paper's Figures 9a-12a.
+
+    One line per aircraft (UAVs solid, intruders dashed), a circle at the start,
+    a star at a UAV's goal (a square at an intruder's last position), a triangle
+    where a resolution was commanded, and the protected circles (radius R) around
+    both aircraft of the closest counted pair, and of up to
+    :data:`MAX_CIRCLE_PAIRS` counted pairs that came within 2 R, at their time of
+    closest approach, joined by a dotted line labelled with the distance.
+    ``grid`` may pass the already built truth grid.
+    """
+    g = _grid(record, grid)
+    r_m = _horizontal_m(scenario_dict, summary)
+    fig = _new_figure(8.0, 8.0)
+    ax = fig.add_subplot()
+    ax.set_title(_title(scenario_dict, summary, "trajectories"))
+    if not g.ids:
+        _empty_axes(ax, "no truth recorded")
+        _save(fig, path)
+        return
+
+    colours = _colours(len(g.ids))
+    colour_of = dict(zip(g.ids, colours, strict=False))
+    for j, aircraft_id in enumerate(g.ids):
+        xy = g.pos_m[:, j, 0:2] / 1000.0
+        xy = xy[np.isfinite(xy).all(axis=1)]
+        if not len(xy):
+            continue
+        kind = g.kinds[j]
+        c = colour_of[aircraft_id]
+        style = "-" if kind == "uav" else "--"
+        ax.plot(
+            xy[:, 0],
+            xy[:, 1],
+            style,
+            color=c,
+            lw=1.6 if kind == "uav" else 1.2,
+            label=f"{aircraft_id} ({kind})",
+        )
+        ax.plot(xy[0, 0], xy[0, 1], "o", color=c, ms=7, mec="black", mew=0.6)
+        goal = _goal_xy(scenario_dict, aircraft_id) if kind == "uav" else None
+        if goal is not None:
+            ax.plot(goal[0] / 1000.0, goal[1] / 1000.0, "*", color=c, ms=14, mec="black", mew=0.6)
+        else:
+            ax.plot(xy[-1, 0], xy[-1, 1], "s", color=c, ms=6, mec="black", mew=0.6)
+
+    # resolution points
+    resolutions = [
+        (aircraft_id, res)
+        for aircraft_id, entry in sorted((summary.get("aircraft") or {}).items())
+        for res in entry.get("resolutions") or []
+        if aircraft_id in g.ids
+    ]
+    label_them = len(resolutions) <= 12
+    first = True
+    for aircraft_id, res in resolutions:
+        pos = _position_at(g, g.index_of(aircraft_id), float(res["t_s"]))
+        if pos is None:
+            continue
+        x_km, y_km = pos[0] / 1000.0, pos[1] / 1000.0
+        ax.plot(
+            x_km,
+            y_km,
+            "^",
+            color=colour_of[aircraft_id],
+            ms=10,
+            mec="black",
+            mew=1.0,
+            label="resolution" if first else None,
+        )
+        first = False
+        if label_them:
+            ax.annotate(
+                _resolution_text(res),
+                (x_km, y_km),
+                textcoords="offset points",
+                xytext=(6, -12),
+                fontsize=7,
+            )
+
+    # protected circles at closest approach
+    from matplotlib.patches import Circle
+
+    counted = [
+        p
+        for p in summary.get("pairs") or []
+        if p.get("counted")
+        and p.get("min_separation_m") is not None
+        and p.get("t_min_s") is not None
+    ]
+    counted.sort(key=lambda p: (p["min_separation_m"], p["a"], p["b"]))
+    chosen = [p for p in counted if p["min_separation_m"] < _CIRCLE_RANGE_R * r_m]
+    chosen = chosen[:MAX_CIRCLE_PAIRS] or counted[:1]
+    for n, pair in enumerate(chosen):
+        ends = []
+        for aircraft_id in (pair["a"], pair["b"]):
+            if aircraft_id not in g.ids:
+                continue
+            pos = _position_at(g, g.index_of(aircraft_id), float(pair["t_min_s"]))
+            if pos is None:
+                continue
+            ends.append(pos)
+            ax.add_patch(
+                Circle(
+                    (pos[0] / 1000.0, pos[1] / 1000.0),
+                    r_m / 1000.0,
+                    fill=True,
+                    facecolor=colour_of[aircraft_id],
+                    alpha=0.08,
+                    edgecolor=colour_of[aircraft_id],
+                    lw=1.0,
+                    ls="--",
+                    label=f"protected zone R = {r_m / 1000.0:g} km"
+                    if n == 0 and not ends[1:]
+                    else None,
+                )
+            )
+            ax.plot(pos[0] / 1000.0, pos[1] / 1000.0, ".", color=colour_of[aircraft_id], ms=6)
+        if len(ends) == 2:
+            (xa, ya), (xb, yb) = ends
+            ax.plot(
+                [xa / 1000.0, xb / 1000.0], [ya / 1000.0, yb / 1000.0], ":", color="black", lw=1.0
+            )
+            ax.annotate(
+                f"{pair['a']}-{pair['b']}: {pair['min_separation_m'] / 1000.0:.2f} km"
+                f"\nat t = {pair['t_min_s']:.1f} s",
+                ((xa + xb) / 2000.0, (ya + yb) / 2000.0),
+                textcoords="offset points",
+                xytext=(8, 8),
+                fontsize=8,
+                bbox={"boxstyle": "round", "fc": "white", "alpha": 0.8, "lw": 0.5},
+            )
+
+    ax.set_xlabel("x east (km)")
+    ax.set_ylabel("y north (km)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, lw=0.4, alpha=0.5)
+    ax.legend(fontsize=7 if len(g.ids) > 8 else 8, ncol=2 if len(g.ids) > 10 else 1, loc="best")
+    _save(fig, path)
+
+
+def _resolution_text(res: Mapping[str, Any]) -> str:
+    strategy = res.get("strategy") or "?"
+    parts = [str(strategy)]
+    dv = res.get("dv_mps")
+    dh = res.get("dheading_deg")
+    if dv:
+        parts.append(f"{dv:+.1f} m/s")
+    if dh:
+        parts.append(f"{dh:+.1f} deg")
+    return " ".join(parts)
+
+
+# --------------------------------------------------------------------------- separation
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges [start, stop) of the True runs of a 1-D bool array."""
+    padded = np.concatenate([[False], mask.astype(bool), [False]])
+    edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
+    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+def plot_separation(
+    path: str | Path,
+    scenario_dict: Mapping[str, Any],
+    record: Record,
+    summary: Mapping[str, Any],
+    *,
+    grid: TruthGrid | None = None,
+) -> None:
+    """Horizontal separation against time for the UAV pairs, as in Figs. 9b-12b.
+
+    One line per counted pair (uav-uav and uav-intruder; intruder-intruder pairs
+    are not drawn), at most :data:`MAX_SEPARATION_PAIRS` -- the closest ones, and
+    the title says how many were left out. R is a red dashed line; the time a
+    pair spends in loss of separation (horizontal < R and vertical < V) is shaded
+    in its colour; each pair's minimum is a dot. The y axis is logarithmic when
+    the separations span more than a factor 30 (a run that starts 300 km apart
+    and closes to a few km), linear otherwise.
+    """
+    g = _grid(record, grid)
+    r_m = _horizontal_m(scenario_dict, summary)
+    v_m = _vertical_m(scenario_dict, summary)
+    fig = _new_figure(10.0, 5.5)
+    ax = fig.add_subplot()
+    pairs = [
+        p
+        for p in summary.get("pairs") or []
+        if p.get("counted") and p.get("a") in g.ids and p.get("b") in g.ids
+    ]
+    pairs.sort(
+        key=lambda p: (
+            np.inf if p["min_separation_m"] is None else p["min_separation_m"],
+            p["a"],
+            p["b"],
+        )
+    )
+    shown = pairs[:MAX_SEPARATION_PAIRS]
+    what = "separation"
+    if len(pairs) > len(shown):
+        what += f" (closest {len(shown)} of {len(pairs)} pairs)"
+    ax.set_title(_title(scenario_dict, summary, what))
+    if not shown:
+        _empty_axes(ax, "no pair with a UAV to show")
+        _save(fig, path)
+        return
+
+    colours = _colours(len(shown))
+    lows: list[float] = []
+    highs: list[float] = []
+    for pair, c in zip(shown, colours, strict=False):
+        h_m, v_sep_m = separation_series(g, pair["a"], pair["b"])
+        ok = np.isfinite(h_m)
+        if not ok.any():
+            continue
+        t = g.times_s
+        h_km = h_m / 1000.0
+        ax.plot(t[ok], h_km[ok], "-", color=c, lw=1.4, label=f"{pair['a']} - {pair['b']}")
+        lows.append(float(np.min(h_km[ok])))
+        highs.append(float(np.max(h_km[ok])))
+        los = ok & (h_m < r_m) & (v_sep_m < v_m)
+        for a, b in _runs(los):
+            t0 = t[a - 1] if a > 0 else t[a]
+            t1 = t[b] if b < len(t) else t[b - 1]
+            ax.axvspan(t0, t1, color=c, alpha=0.18, lw=0)
+        if pair.get("min_separation_m") is not None and pair.get("t_min_s") is not None:
+            ax.plot(
+                pair["t_min_s"],
+                pair["min_separation_m"] / 1000.0,
+                "o",
+                color=c,
+                ms=5,
+                mec="black",
+                mew=0.5,
+            )
+            lows.append(pair["min_separation_m"] / 1000.0)
+
+    r_km = r_m / 1000.0
+    ax.axhline(r_km, color="red", ls="--", lw=1.2, label=f"R = {r_km:g} km")
+    if any(lo < r_km for lo in lows):
+        from matplotlib.patches import Patch
+
+        ax.legend(
+            handles=[
+                *ax.get_legend_handles_labels()[0],
+                Patch(color="grey", alpha=0.3, label="loss of separation"),
+            ],
+            fontsize=8,
+            loc="best",
+        )
+    else:
+        ax.legend(fontsize=8, loc="best")
+    low = min([*lows, r_km])
+    high = max([*highs, r_km])
+    if low > 0 and high / low > 30.0:
+        ax.set_yscale("log")
+        ax.set_ylim(low / 1.5, high * 1.5)
+    else:
+        ax.set_ylim(0.0, high * 1.08)
+    ax.set_xlabel("simulated time (s)")
+    ax.set_ylabel("horizontal separation (km)")
+    ax.grid(True, which="both", lw=0.4, alpha=0.5)
+    _save(fig, path)
+
+
+# --------------------------------------------------------------------------- table
+
+
+def _num(value: Any, fmt: str, missing: str = "-") -> str:
+    return missing if value is None else format(value, fmt)
+
+
+def _strategies(resolutions: list[Mapping[str, Any]]) -> str:
+    if not resolutions:
+        return "0"
+    counts: dict[str, int] = {}
+    for r in resolutions:
+        key = str(r.get("strategy") or "?")
+        counts[key] = counts.get(key, 0) + 1
+    inner = ", ".join(k if n == 1 else f"{k} x{n}" for k, n in counts.items())
+    return f"{len(resolutions)} ({inner})"
+
+
+def _align(rows: list[list[str]], right: set[int]) -> list[str]:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    out = []
+    for r in rows:
+        cells = [
+            c.rjust(w) if i in right else c.ljust(w)
+            for i, (c, w) in enumerate(zip(r, widths, strict=True))
+        ]
+        out.append("  ".join(cells).rstrip())
+    return out
+
+
+def format_table(summary: Mapping[str, Any]) -> str:
+    """The plain-text summary printed at the end of a run: one row per aircraft, then totals."""
+    head = [
+        "id",
+        "kind",
+        "icao",
+        "min sep km",
+        "conflicts",
+        "resolutions",
+        "arrived",
+        "extra path m",
+    ]
+    rows = [head]
+    for aircraft_id, a in sorted((summary.get("aircraft") or {}).items()):
+        min_sep = a.get("min_separation_m")
+        arrived = "-"
+        if a.get("kind") == "uav":
+            arrived = f"yes {a['arrival_time_s']:.1f} s" if a.get("arrived") else "no"
+        rows.append(
+            [
+                aircraft_id,
+                str(a.get("kind", "")),
+                str(a.get("icao") or "-"),
+                _num(None if min_sep is None else min_sep / 1000.0, ".3f"),
+                str(len(a.get("conflicts") or [])),
+                _strategies(list(a.get("resolutions") or [])),
+                arrived,
+                _num(a.get("extra_path_m"), ".1f"),
+            ]
+        )
+    lines = [
+        f"scenario {summary.get('scenario')}  seed {summary.get('seed')}  "
+        f"sim {_num(summary.get('sim_time_s'), '.1f')} s  "
+        f"wall {_num(summary.get('wall_time_s'), '.2f')} s  "
+        f"steps {summary.get('steps', '-')}",
+        "",
+    ]
+    table = _align(rows, right={3, 4, 7})
+    lines.append(table[0])
+    lines.append("-" * max(len(t) for t in table))
+    lines.extend(table[1:])
+    lines.append("")
+
+    sep = summary.get("separation") or {}
+    r_text = _num(None if sep.get("horizontal_m") is None else sep["horizontal_m"] / 1000.0, "g")
+    v_text = "none" if sep.get("vertical_m") is None else f"{sep['vertical_m']:g} m"
+    min_sep = summary.get("min_separation_m")
+    if min_sep is None:
+        min_text = "-"
+    else:
+        pair = summary.get("min_separation_pair") or ["?", "?"]
+        min_text = (
+            f"{min_sep / 1000.0:.3f} km ({pair[0]}-{pair[1]} at "
+            f"{_num(summary.get('min_separation_t_s'), '.1f')} s)"
+        )
+    adsb = summary.get("adsb") or {}
+    reasons = adsb.get("rejected_by_reason") or {}
+    reason_text = (
+        (" (" + ", ".join(f"{k} {v}" for k, v in sorted(reasons.items())) + ")") if reasons else ""
+    )
+    tr = summary.get("tracking") or {}
+    faults = list(summary.get("faults") or [])
+    if faults:
+        shown = "; ".join(f"{f['id']} {f['kind']} at {f['t_s']:.1f} s" for f in faults[:5])
+        fault_text = f"{len(faults)}: {shown}" + (" ..." if len(faults) > 5 else "")
+    else:
+        fault_text = "none"
+    totals = [
+        ["min separation", f"{min_text}   R = {r_text} km, vertical {v_text}"],
+        [
+            "loss of separation",
+            f"{summary.get('los_count', 0)} pair(s), {summary.get('los_episodes', 0)} episode(s)",
+        ],
+        [
+            "conflicts",
+            f"{summary.get('conflict_count', 0)} detected, "
+            f"{summary.get('resolution_count', 0)} resolution(s)",
+        ],
+        ["arrived", f"{summary.get('arrived_count', 0)}/{summary.get('uav_count', 0)} UAVs"],
+        [
+            "ADS-B",
+            f"sent {adsb.get('sent', 0)}  delivered {adsb.get('delivered', 0)}  "
+            f"lost {adsb.get('lost', 0)}  decoded {adsb.get('decoded', 0)}  "
+            f"rejected {adsb.get('rejected', 0)}{reason_text}",
+        ],
+        [
+            "tracking RMSE",
+            f"position {_num(tr.get('position_rmse_m'), '.1f')} m  "
+            f"velocity {_num(tr.get('velocity_rmse_mps'), '.2f')} m/s  "
+            f"max {_num(tr.get('max_position_error_m'), '.1f')} m  "
+            f"({tr.get('samples', 0)} samples)",
+        ],
+        ["faults", fault_text],
+    ]
+    lines.extend(_align(totals, right=set()))
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- everything
+
+
+def write_outputs(
+    out_dir: str | Path,
+    scenario_dict: Mapping[str, Any],
+    record: Record,
+    summary: Mapping[str, Any],
+) -> dict[str, Path]:
+    """Write every output of a run into ``out_dir`` (created); returns name -> path."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {
+        name: out / name
+        for name in (
+            "summary.json",
+            "trajectories.csv",
+            "tracks.csv",
+            "events.jsonl",
+            "adsb.log",
+            "trajectories.png",
+            "separation.png",
+        )
+    }
+    write_summary_json(paths["summary.json"], summary)
+    write_trajectories_csv(paths["trajectories.csv"], record.truth)
+    write_tracks_csv(paths["tracks.csv"], record.tracks)
+    write_events_jsonl(paths["events.jsonl"], record.events)
+    write_adsb_log(paths["adsb.log"], record.adsb_log)
+    grid = truth_grid(record.truth)
+    plot_trajectories(paths["trajectories.png"], scenario_dict, record, summary, grid=grid)
+    plot_separation(paths["separation.png"], scenario_dict, record, summary, grid=grid)
+    return paths
