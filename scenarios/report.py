@@ -223,6 +223,7 @@ def plot_trajectories(
             )
 
     # protected circles at closest approach
+    from matplotlib.colors import to_rgba
     from matplotlib.patches import Circle
 
     counted = [
@@ -248,11 +249,9 @@ def plot_trajectories(
                 Circle(
                     (pos[0] / 1000.0, pos[1] / 1000.0),
                     r_m / 1000.0,
-                    fill=True,
-                    facecolor=colour_of[aircraft_id],
-                    alpha=0.08,
-                    edgecolor=colour_of[aircraft_id],
-                    lw=1.0,
+                    facecolor=to_rgba(colour_of[aircraft_id], 0.12),
+                    edgecolor=to_rgba(colour_of[aircraft_id], 1.0),
+                    lw=1.2,
                     ls="--",
                     label=f"protected zone R = {r_m / 1000.0:g} km"
                     if n == 0 and not ends[1:]
@@ -380,6 +379,16 @@ def plot_separation(
             )
             lows.append(pair["min_separation_m"] / 1000.0)
 
+    resolution_times = sorted(
+        {
+            float(res["t_s"])
+            for entry in (summary.get("aircraft") or {}).values()
+            for res in entry.get("resolutions") or []
+        }
+    )
+    if len(resolution_times) <= 50:
+        for n, t_res in enumerate(resolution_times):
+            ax.axvline(t_res, color="grey", ls=":", lw=0.9, label="resolution" if n == 0 else None)
     r_km = r_m / 1000.0
     ax.axhline(r_km, color="red", ls="--", lw=1.2, label=f"R = {r_km:g} km")
     if any(lo < r_km for lo in lows):
@@ -398,8 +407,11 @@ def plot_separation(
     low = min([*lows, r_km])
     high = max([*highs, r_km])
     if low > 0 and high / low > 30.0:
+        from matplotlib.ticker import FuncFormatter
+
         ax.set_yscale("log")
         ax.set_ylim(low / 1.5, high * 1.5)
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _pos: f"{value:g}"))
     else:
         ax.set_ylim(0.0, high * 1.08)
     ax.set_xlabel("simulated time (s)")
