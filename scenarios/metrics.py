@@ -45,11 +45,12 @@ Path length
     flown length and extra is 0.
 Tracking
     Every :class:`~scenarios.record.TrackSample` is matched to its target by
-    ICAO address (``record.icao_of``) and to the target's truth at the same
-    ``t_s``; samples with an unknown ICAO or no truth at that time are skipped
-    and counted in ``samples_skipped``. Position error is 3-D (the track's
-    altitude comes from the barometric field, 25 ft steps); the horizontal and
-    vertical parts are also given. Velocity error is horizontal.
+    ICAO address (``record.icao_of``, else the scenario entry's ``icao``) and
+    to the target's truth at the same ``t_s``; samples with an unknown ICAO or
+    no truth at that time are skipped and counted in ``samples_skipped``.
+    Position error is 3-D (the track's altitude comes from the barometric
+    field, 25 ft steps); the horizontal and vertical parts are also given.
+    Velocity error is horizontal.
 ADS-B
     The last :class:`~scenarios.record.AdsbStats` per agent (counters are
     cumulative), summed over agents.
@@ -353,10 +354,11 @@ def _path_length_m(xy: FloatArray) -> float:
     return float(np.hypot(*np.diff(xy, axis=0).T).sum())
 
 
-def _tracking(record: Record, grid: TruthGrid) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+def _tracking(
+    record: Record, grid: TruthGrid, id_of_icao: Mapping[str, str]
+) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     """Tracking totals, and per observer."""
     tracks = record.tracks
-    id_of_icao = record.id_of_icao()
     column = {aircraft_id: j for j, aircraft_id in enumerate(grid.ids)}
     n = len(tracks)
     est = np.array(
@@ -504,8 +506,15 @@ def summarise(
         counted_pairs, key=lambda q: (q["min_separation_m"], q["a"], q["b"]), default=None
     )
 
+    # ---- ICAO addresses: the scenario's, overridden by what the runner recorded
+    icao_of: dict[str, str] = {}
+    for aircraft_id, (_, entry) in entries.items():
+        if isinstance(entry.get("icao"), str) and entry["icao"]:
+            icao_of[aircraft_id] = str(entry["icao"]).upper()
+    icao_of.update(record.icao_of)
+    id_of_icao = {icao: aircraft_id for aircraft_id, icao in sorted(icao_of.items())}
+
     # ---- events per aircraft
-    id_of_icao = record.id_of_icao()
     events = sorted(record.events, key=lambda e: (e.t_s, e.id, e.kind))
     conflicts: dict[str, list[dict[str, Any]]] = {i: [] for i in ids}
     resolutions: dict[str, list[dict[str, Any]]] = {i: [] for i in ids}
@@ -542,7 +551,7 @@ def summarise(
 
     # ---- paths
     adsb_total, adsb_per_agent = _adsb(record)
-    tracking_total, tracking_per_observer = _tracking(record, grid)
+    tracking_total, tracking_per_observer = _tracking(record, grid, id_of_icao)
     aircraft: dict[str, dict[str, Any]] = {}
     for aircraft_id in ids:
         kind = kinds[aircraft_id]
@@ -578,7 +587,7 @@ def summarise(
             nominal, remaining, extra = path_m, None, 0.0
         aircraft[aircraft_id] = {
             "kind": kind,
-            "icao": record.icao_of.get(aircraft_id),
+            "icao": icao_of.get(aircraft_id),
             "min_separation_m": _finite_or_none(min_sep_of[aircraft_id]),
             "conflicts": conflicts[aircraft_id],
             "resolutions": resolutions[aircraft_id],
