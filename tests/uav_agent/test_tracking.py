@@ -144,7 +144,7 @@ def test_ukf_on_the_cv_model_matches_the_linear_kf_over_a_long_random_run() -> N
         assert np.allclose(ukf.P, kf.P), step
 
 
-def _reference_ct_Q(dt_s: float, cfg: TrackingConfig) -> np.ndarray:
+def _reference_ct_process_noise(dt_s: float, cfg: TrackingConfig) -> np.ndarray:
     """The process noise written out from the uav_agent.motion docstring."""
     t = dt_s
 
@@ -192,7 +192,7 @@ def test_track_ukf_equals_a_hand_driven_filterpy_ukf_on_the_same_inputs() -> Non
             R = np.diag([0.25, 0.25, 0.25])
             assert track.update_velocity(t_s, z)
             hx = lambda s: H_v @ s  # noqa: E731
-        ref.Q = _reference_ct_Q(t_s - t_ref, cfg)
+        ref.Q = _reference_ct_process_noise(t_s - t_ref, cfg)
         ref.predict(dt=t_s - t_ref)
         ref.update(z, R=R, hx=hx)
         t_ref = t_s
