@@ -24,16 +24,17 @@ def ground_velocity_kt(decoded: dict[str, object]) -> tuple[int, int]:
     found = set()
 
     def counts(share: float) -> range:
-        low = max(math.floor(gs * share / step) - 1, 0)
-        return range(low, math.ceil((gs + 1) * share / step) + 2)
+        # |component| = G * share for some G in [gs, gs + 1).
+        return range(math.floor(gs * share / step), math.ceil((gs + 1) * share / step) + 1)
 
     for e_count in counts(abs(s)):
+        east = int(math.copysign(e_count * step, s))
         for n_count in counts(abs(c)):
-            east = int(math.copysign(e_count * step, s))
             north = int(math.copysign(n_count * step, c))
+            if int(math.sqrt(east * east + north * north)) != gs:
+                continue
             trk = math.degrees(math.atan2(east, north))
-            trk = trk + 360 if trk < 0 else trk
-            if int(math.sqrt(east * east + north * north)) == gs and trk == track:
+            if (trk + 360 if trk < 0 else trk) == track:
                 found.add((east, north))
     assert len(found) == 1, (gs, track, found)
     return found.pop()
