@@ -1,0 +1,309 @@
+"""The process shell every simulated transmitter runs: Zenoh session, hello, clock.
+
+One `Node` per process (a UAV agent or the traffic generator). It owns the
+Zenoh session and the clock and drives a `Participant` (the pure core behind
+a small adapter) one tick at a time. The protocol, measured sound on these
+machines (DESIGN.md, "Lockstep over Zenoh"):
+
+1. Start-up. Declare the liveliness token `alive/<id>`, one subscriber on
+   `air/**` (frames, markers, hellos and control in one FIFO, so one order),
+   and a liveliness subscriber. Then say hello every 50 ms on `hello/<id>`
+   with the ids heard so far, until the runner's `start` arrives. The runner
+   sends `start` only once every process has heard every other and the
+   runner: a put made before a peer's subscription has reached the publisher
+   is lost silently, the two-way hello rules that out.
+2. Lockstep (default). Tick k at t_k = k * step_s: the participant consumes
+   what it has heard, publishes its events, truth and frames, and then the
+   end-of-step marker `sync/<id>` = (k, done) from the same session at the
+   same priority, RELIABLE + BLOCK (a lost marker would deadlock the clock).
+   Tick k+1 starts once every live peer's marker for k is in: a sender's
+   frames never arrive after its marker, so nothing is missed however slow
+   the machine. A peer whose liveliness token disappears (or that the runner
+   reports gone) is no longer waited for.
+3. Real time. Tick k runs at wall time t0 + t_k / time_scale (t0 from the
+   runner's `start`), frames are handed over as they arrive, markers are
+   still sent (the recorder uses them) but nobody waits for them.
+4. End. After the last tick (duration reached, or every process reported
+   done in the same tick) the participant's final record is published, then
+   a final marker; SIGINT or SIGTERM end the loop the same way, cleanly.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import queue
+import signal
+import struct
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import zenoh
+
+from broadcaster.keys import FrameMeta, RunKeys
+
+__all__ = ["Node", "NodeSettings", "Participant", "TickOutput"]
+
+log = logging.getLogger(__name__)
+
+_SYNC = struct.Struct("<qB")  # step index, done flag
+
+
+@dataclass
+class TickOutput:
+    """What a participant hands to the air and to the recorder in one tick."""
+
+    frames: list[tuple[int, bytes, FrameMeta]] = field(default_factory=list)  # (icao, frame, meta)
+    truth: dict[str, Any] | None = None
+    events: list[dict[str, Any]] = field(default_factory=list)
+    done: bool = False
+
+
+class Participant(Protocol):
+    def hear(self, sender_icao: int, frame: bytes, meta: FrameMeta) -> None: ...
+
+    def tick(self, step: int, t_s: float) -> TickOutput: ...
+
+    def final_record(self) -> dict[str, Any]: ...
+
+
+@dataclass(frozen=True)
+class NodeSettings:
+    run: str
+    proc_id: str
+    peers: tuple[str, ...]  # the other lockstep processes (not the runner)
+    step_s: float
+    duration_s: float
+    clock: str = "lockstep"
+    time_scale: float = 1.0
+    hello_timeout_s: float = 60.0
+    peer_timeout_s: float = 120.0  # a peer silent this long in lockstep is given up
+
+
+class _Stop(Exception):
+    pass
+
+
+class Node:
+    def __init__(self, settings: NodeSettings, config: zenoh.Config) -> None:
+        self.settings = settings
+        self.config = config
+        self.keys = RunKeys(settings.run)
+        self._inbox: queue.SimpleQueue[tuple[str, Any]] = queue.SimpleQueue()
+        self._heard: set[str] = set()
+        self._live_peers: set[str] = set(settings.peers)
+        self._synced: dict[str, int] = {}
+        self._done_at: dict[str, int] = {}
+        self._started: dict[str, Any] | None = None
+        self._stop_requested = False
+        self.bad_samples = 0
+
+    # ---------------------------------------------------------------- receive
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        # No exception may escape a Zenoh callback: enqueue and return.
+        try:
+            attachment = sample.attachment
+            self._inbox.put(
+                (
+                    str(sample.key_expr),
+                    (
+                        sample.payload.to_bytes(),
+                        attachment.to_bytes() if attachment is not None else None,
+                    ),
+                )
+            )
+        except Exception:
+            self.bad_samples += 1
+
+    def _on_liveliness(self, sample: zenoh.Sample) -> None:
+        try:
+            if sample.kind == zenoh.SampleKind.DELETE:
+                self._inbox.put(("@gone", str(sample.key_expr).rsplit("/", 1)[-1]))
+        except Exception:
+            self.bad_samples += 1
+
+    def _handle(self, key: str, value: Any, participant: Participant) -> None:
+        if key == "@gone":
+            self._peer_gone(value)
+            return
+        kind, name = self.keys.classify(key)
+        payload, attachment = value
+        try:
+            if kind == "adsb":
+                if attachment is None:
+                    raise ValueError("frame without metadata")
+                participant.hear(int(name, 16), payload, FrameMeta.unpack(attachment))
+            elif kind == "sync":
+                step, done = _SYNC.unpack(payload)
+                self._synced[name] = max(self._synced.get(name, -1), step)
+                if done:
+                    self._done_at.setdefault(name, step)
+            elif kind == "hello":
+                self._heard.add(name)
+            elif kind == "ctl":
+                msg = json.loads(payload)
+                if msg.get("cmd") == "start":
+                    self._started = msg
+                elif msg.get("cmd") == "peer_gone":
+                    self._peer_gone(str(msg.get("id")))
+                elif msg.get("cmd") == "stop":
+                    self._stop_requested = True
+        except Exception:
+            # A bad sample on the air is counted and dropped; the node goes on.
+            self.bad_samples += 1
+            log.debug("%s: dropped bad sample on %s", self.settings.proc_id, key, exc_info=True)
+
+    def _peer_gone(self, peer: str) -> None:
+        if peer in self._live_peers:
+            log.info("%s: peer %s is gone", self.settings.proc_id, peer)
+            self._live_peers.discard(peer)
+
+    def _pump(self, participant: Participant, timeout_s: float) -> bool:
+        """Handle queued samples; wait at most timeout_s for the first. False if none came."""
+        try:
+            key, value = self._inbox.get(timeout=max(timeout_s, 0.0)) if timeout_s > 0 else self._inbox.get_nowait()
+        except queue.Empty:
+            return False
+        self._handle(key, value, participant)
+        while True:
+            try:
+                key, value = self._inbox.get_nowait()
+            except queue.Empty:
+                return True
+            self._handle(key, value, participant)
+
+    # ------------------------------------------------------------------ run
+    def run(self, participant: Participant) -> int:
+        """Run to the end; 0 when the run completed or was stopped cleanly."""
+        s = self.settings
+
+        def request_stop(signum: int, _frame: object) -> None:
+            self._stop_requested = True
+
+        old_handlers = {
+            sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)
+        }
+        try:
+            with zenoh.open(self.config) as session:
+                token = session.liveliness().declare_token(self.keys.alive(s.proc_id))
+                sub = session.declare_subscriber(
+                    self.keys.air_all, self._on_sample, allowed_origin=zenoh.Locality.REMOTE
+                )
+                live_sub = session.liveliness().declare_subscriber(
+                    self.keys.alive_all, self._on_liveliness, history=True
+                )
+                try:
+                    return self._run(session, participant)
+                finally:
+                    live_sub.undeclare()
+                    sub.undeclare()
+                    token.undeclare()
+        finally:
+            for sig, handler in old_handlers.items():
+                signal.signal(sig, handler)
+
+    def _put(self, session: zenoh.Session, key: str, payload: bytes, attachment: bytes | None = None) -> None:
+        session.put(
+            key,
+            payload,
+            attachment=attachment,
+            congestion_control=zenoh.CongestionControl.BLOCK,
+            priority=zenoh.Priority.DATA,
+        )
+
+    def _run(self, session: zenoh.Session, participant: Participant) -> int:
+        s = self.settings
+        keys = self.keys
+        deadline = time.monotonic() + s.hello_timeout_s
+        next_hello = 0.0
+        while self._started is None:
+            if self._stop_requested:
+                return 0
+            now = time.monotonic()
+            if now > deadline:
+                log.error("%s: no start from the runner within %.0f s", s.proc_id, s.hello_timeout_s)
+                return 1
+            if now >= next_hello:
+                self._put(session, keys.hello(s.proc_id), json.dumps(sorted(self._heard)).encode())
+                next_hello = now + 0.05
+            self._pump(participant, min(0.05, max(next_hello - now, 0.001)))
+
+        n_steps = int(math.floor(s.duration_s / s.step_s + 1e-9)) + 1
+        wall_t0 = float(self._started.get("wall_t0", time.time()))
+        lockstep = s.clock == "lockstep"
+        step = 0
+        done = False
+        for step in range(n_steps):
+            t_s = step * s.step_s
+            if not lockstep:
+                self._wait_wall(participant, wall_t0 + t_s / s.time_scale)
+            self._pump(participant, 0.0)
+            out = participant.tick(step, t_s)
+            done = out.done
+            self._publish(session, step, t_s, out)
+            self._put(session, keys.sync(s.proc_id), _SYNC.pack(step, done))
+            if step == n_steps - 1 or self._stop_requested:
+                break
+            if lockstep:
+                self._wait_peers(participant, step)
+            # Every process sees the same markers for this step, so all of them
+            # end after the same step when everyone is done.
+            if done and self._all_peers_done(step):
+                break
+        self._finish(session, participant, step)
+        return 0
+
+    def _all_peers_done(self, step: int) -> bool:
+        return all(p in self._done_at and self._done_at[p] <= step for p in self._live_peers)
+
+    def _publish(self, session: zenoh.Session, step: int, t_s: float, out: TickOutput) -> None:
+        s = self.settings
+        if out.events:
+            self._put(
+                session,
+                self.keys.event(s.proc_id),
+                json.dumps({"t_s": t_s, "events": out.events}).encode(),
+            )
+        if out.truth is not None:
+            self._put(session, self.keys.truth(s.proc_id), json.dumps({"t_s": t_s, **out.truth}).encode())
+        for icao, frame, meta in out.frames:
+            self._put(session, self.keys.adsb(icao), frame, meta.pack())
+
+    def _finish(self, session: zenoh.Session, participant: Participant, step: int) -> None:
+        s = self.settings
+        record = participant.final_record()
+        self._put(
+            session,
+            self.keys.event(s.proc_id),
+            json.dumps({"t_s": step * s.step_s, "final": True, "record": record}).encode(),
+        )
+        # Give the router a moment to forward the last puts before the session closes.
+        time.sleep(0.2)
+
+    def _wait_peers(self, participant: Participant, step: int) -> None:
+        silent_since = time.monotonic()
+        while not self._stop_requested:
+            waiting = [p for p in self._live_peers if self._synced.get(p, -1) < step]
+            if not waiting:
+                return
+            if self._pump(participant, 0.2):
+                silent_since = time.monotonic()
+            elif time.monotonic() - silent_since > self.settings.peer_timeout_s:
+                log.error("%s: peers %s silent for %.0f s; giving them up", self.settings.proc_id,
+                          waiting, self.settings.peer_timeout_s)
+                for p in waiting:
+                    self._peer_gone(p)
+
+    def _wait_wall(self, participant: Participant, wall_t: float) -> None:
+        while not self._stop_requested:
+            remaining = wall_t - time.time()
+            if remaining <= 0:
+                return
+            self._pump(participant, min(remaining, 0.05))
+
+
+def parse_peers(ids: Iterable[str], own: str) -> tuple[str, ...]:
+    return tuple(sorted(set(ids) - {own}))

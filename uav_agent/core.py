@@ -1,0 +1,302 @@
+"""One cooperative UAV, as a pure state machine driven one tick at a time.
+
+`AgentCore.step(t_s)` is the whole data flow of a tick (DESIGN.md)::
+
+    heard frames due by t_s -> Receiver (CRC, pyModeS, CPR, plausibility)
+      -> Tracker (UKF by default) -> drop stale tracks
+      -> Guidance (VO test per track, resolve, hold, resume) -> kinematics
+      -> squitters due in this tick, encoded from the own state (plus the
+         channel's position noise) -> returned for the shell to put on the air
+
+The shell (uav_agent.process) owns Zenoh and the clock; the core never reads
+a clock, sleeps or does I/O, so the same inputs give the same outputs.
+
+Timing contract (what makes lockstep deterministic): a frame sent during
+step k carries `step = k` and its scheduled time t_f in (t_{k-1}, t_k]. A
+receiver hands it to `hear()` whenever it arrives; the core releases it at the
+first step j > k with t_j >= t_f + channel latency, in the order
+(arrival time, sender, sequence number). So a frame is never used in the
+step it was sent, and the order of arrival over the network does not matter.
+"""
+
+from __future__ import annotations
+
+import heapq
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from broadcaster.channel import ChannelModel
+from broadcaster.frames import TransmittedState, encode_frame
+from broadcaster.geo import GeoOrigin
+from broadcaster.schedule import SquitterSchedule
+from uav_agent.guidance import Guidance, GuidanceConfig, Intruder
+from uav_agent.kinematics import Limits, UavState, heading_of, step_toward
+from uav_agent.reception import PositionReport, Receiver, VelocityReport
+from uav_agent.tracking import Tracker
+
+__all__ = ["AgentConfig", "AgentCore", "OutFrame", "StepOutput"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    id: str
+    icao: int
+    callsign: str
+    start_m: tuple[float, float]
+    alt_m: float
+    heading_rad: float
+    speed_mps: float
+    goal_m: tuple[float, float]
+    origin: GeoOrigin
+    step_s: float
+    guidance: GuidanceConfig
+    limits: Limits
+    channel: ChannelModel
+    seed: int = 0
+    filter_name: str = "ukf"
+    track_timeout_s: float = 10.0
+    arrival_radius_m: float = 0.0  # 0: derived from speed and step
+    track_record_interval_s: float = 1.0
+
+
+@dataclass(frozen=True)
+class OutFrame:
+    frame: bytes
+    t_sent_s: float
+    seq: int
+
+
+@dataclass
+class StepOutput:
+    t_s: float
+    frames: list[OutFrame]
+    truth: dict[str, Any]
+    events: list[dict[str, Any]]
+    tracks: list[dict[str, Any]] = field(default_factory=list)
+
+
+@dataclass
+class _Heard:
+    arrival_s: float
+    sender: int
+    seq: int
+    step_sent: int
+    frame: bytes
+
+    def __lt__(self, other: _Heard) -> bool:
+        return (self.arrival_s, self.sender, self.seq) < (other.arrival_s, other.sender, other.seq)
+
+
+class AgentCore:
+    def __init__(self, config: AgentConfig) -> None:
+        self.config = config
+        self.state = UavState(
+            t_s=0.0,
+            x_m=config.start_m[0],
+            y_m=config.start_m[1],
+            alt_m=config.alt_m,
+            speed_mps=config.speed_mps,
+            track_rad=config.heading_rad,
+        )
+        self.receiver = Receiver(config.origin, own_icao=config.icao)
+        self.tracker = Tracker(filter_name=config.filter_name, track_timeout_s=config.track_timeout_s)
+        self.guidance = Guidance(config.guidance, cruise_speed_mps=config.speed_mps)
+        self.schedule = SquitterSchedule(config.icao, seed=config.seed)
+        self.arrived = False
+        self.step_index = 0
+        self.sent = 0
+        self.delivered = 0
+        self.lost = 0
+        self._seq = 0
+        self._inbox: list[_Heard] = []
+        self._known: set[int] = set()
+        self._in_conflict: dict[int, dict[str, Any]] = {}
+        self._next_track_record_s = 0.0
+        self._arrival_radius_m = config.arrival_radius_m or max(
+            50.0, 2.0 * config.speed_mps * config.step_s
+        )
+
+    # ------------------------------------------------------------------ input
+    def hear(self, frame: bytes, sender_icao: int, seq: int, t_sent_s: float, step_sent: int) -> None:
+        """A frame from the air (any order, any time); the channel model decides its fate."""
+        arrival = self.config.channel.arrival_s(sender_icao, self.config.icao, seq, t_sent_s)
+        if arrival is None:
+            self.lost += 1
+            return
+        self.delivered += 1
+        heapq.heappush(self._inbox, _Heard(arrival, sender_icao, seq, step_sent, frame))
+
+    # ------------------------------------------------------------------ tick
+    def step(self, t_s: float) -> StepOutput:
+        """Run tick `self.step_index` at simulated time t_s; advances the own state to t_s + step."""
+        events: list[dict[str, Any]] = []
+        self._ingest(t_s, events)
+        for icao in self.tracker.drop_stale(t_s):
+            self.receiver.forget(icao)
+            self._known.discard(icao)
+            if self._in_conflict.pop(icao, None) is not None:
+                events.append({"kind": "conflict_cleared", "intruder": f"{icao:06X}"})
+            events.append({"kind": "track_dropped", "icao": f"{icao:06X}"})
+
+        estimates = self.tracker.estimates(t_s)
+        tracks_out: list[dict[str, Any]] = []
+        if t_s >= self._next_track_record_s - 1e-9:
+            self._next_track_record_s = t_s + self.config.track_record_interval_s
+            for icao, est in sorted(estimates.items()):
+                tracks_out.append(
+                    {
+                        "target_icao": f"{icao:06X}",
+                        "x_m": float(est.p_m[0]),
+                        "y_m": float(est.p_m[1]),
+                        "alt_m": float(est.p_m[2]),
+                        "vx_mps": float(est.v_mps[0]),
+                        "vy_mps": float(est.v_mps[1]),
+                    }
+                )
+
+        state = self.state
+        frames: list[OutFrame] = []
+        if not self.arrived:
+            intruders = [
+                Intruder(
+                    icao,
+                    (float(est.p_m[0]), float(est.p_m[1])),
+                    (float(est.v_mps[0]), float(est.v_mps[1])),
+                    float(est.p_m[2]),
+                    float(est.v_mps[2]),
+                )
+                for icao, est in sorted(estimates.items())
+            ]
+            decision = self.guidance.decide(
+                t_s,
+                (state.x_m, state.y_m),
+                (state.vx_mps, state.vy_mps),
+                state.alt_m,
+                state.vz_mps,
+                self.config.goal_m,
+                intruders,
+            )
+            self._conflict_events(t_s, decision.conflicts, events)
+            if decision.advisory is not None:
+                adv = decision.advisory
+                events.append(
+                    {
+                        "kind": "resolution",
+                        "strategy": adv.strategy,
+                        "dv_mps": round(float(adv.dv_mps), 6),
+                        "dheading_deg": round(math.degrees(float(adv.dheading_rad)), 6),
+                        "intruders": sorted(f"{c.icao:06X}" for c in decision.conflicts),
+                    }
+                )
+            if decision.resumed:
+                events.append({"kind": "resume"})
+            frames = self._transmit(t_s)
+            vx, vy = decision.v_cmd_mps
+            self.state = step_toward(
+                state, math.hypot(vx, vy), heading_of(vx, vy), self.config.step_s, self.config.limits
+            )
+            gx, gy = self.config.goal_m
+            if math.hypot(self.state.x_m - gx, self.state.y_m - gy) <= self._arrival_radius_m:
+                self.arrived = True
+                events.append({"kind": "arrived"})
+        else:
+            self.state = UavState(
+                t_s + self.config.step_s, state.x_m, state.y_m, state.alt_m, 0.0, state.track_rad
+            )
+
+        truth = {
+            "x_m": state.x_m,
+            "y_m": state.y_m,
+            "alt_m": state.alt_m,
+            "vx_mps": state.vx_mps,
+            "vy_mps": state.vy_mps,
+            "vz_mps": state.vz_mps,
+            "heading_deg": math.degrees(state.track_rad),
+            "speed_mps": state.speed_mps,
+            "mode": self.guidance.mode,
+            "arrived": self.arrived,
+        }
+        self.step_index += 1
+        return StepOutput(t_s, frames, truth, events, tracks_out)
+
+    def stats(self) -> dict[str, Any]:
+        rx = self.receiver.stats
+        return {
+            "sent": self.sent,
+            "delivered": self.delivered,
+            "lost": self.lost,
+            "decoded": rx.decoded_total,
+            "pending": rx.pending,
+            "rejected": dict(sorted(rx.rejected.items())),
+            "tracker_rejected": dict(sorted(self.tracker.rejected_counts().items())),
+        }
+
+    # ---------------------------------------------------------------- helpers
+    def _ingest(self, t_s: float, events: list[dict[str, Any]]) -> None:
+        held: list[_Heard] = []
+        while self._inbox and self._inbox[0].arrival_s <= t_s + 1e-9:
+            heard = heapq.heappop(self._inbox)
+            if heard.step_sent >= self.step_index:
+                held.append(heard)  # sent in this very step by a faster peer: next step
+                continue
+            report = self.receiver.receive(heard.frame, heard.arrival_s)
+            if isinstance(report, PositionReport):
+                self.tracker.update_position(
+                    report.icao, report.t_s, (report.x_m, report.y_m, report.alt_m)
+                )
+                if report.icao not in self._known and self.tracker.has(report.icao):
+                    self._known.add(report.icao)
+                    events.append({"kind": "track_started", "icao": f"{report.icao:06X}"})
+            elif isinstance(report, VelocityReport):
+                if self.tracker.has(report.icao):
+                    self.tracker.update_velocity(
+                        report.icao, report.t_s, (report.vx_mps, report.vy_mps, report.vz_mps)
+                    )
+        for heard in held:
+            heapq.heappush(self._inbox, heard)
+
+    def _conflict_events(self, t_s: float, conflicts: Any, events: list[dict[str, Any]]) -> None:
+        now = {c.icao: c for c in conflicts}
+        for icao, c in sorted(now.items()):
+            if icao not in self._in_conflict:
+                info = {
+                    "kind": "conflict_detected",
+                    "intruder": f"{icao:06X}",
+                    "t_cpa_s": round(t_s + c.t_cpa_s, 6),
+                    "miss_m": round(c.miss_m, 3),
+                    "los": bool(c.los),
+                }
+                self._in_conflict[icao] = info
+                events.append(info)
+        # A conflict is cleared when the UAV is back on its direct course with
+        # no conflict (during a resolution the own command is conflict-free by
+        # construction, which does not mean the intruder is gone).
+        if self.guidance.mode == "direct":
+            for icao in sorted(set(self._in_conflict) - set(now)):
+                del self._in_conflict[icao]
+                events.append({"kind": "conflict_cleared", "intruder": f"{icao:06X}"})
+
+    def _transmit(self, t_s: float) -> list[OutFrame]:
+        state = self.state
+        frames = []
+        for due in self.schedule.due(t_s):
+            # The frame is due at due.t_s <= t_s: report where the UAV was then.
+            back_s = due.t_s - t_s
+            dx, dy = self.config.channel.position_error_m(self.config.icao, self._seq)
+            tx = TransmittedState(
+                state.x_m + state.vx_mps * back_s + dx,
+                state.y_m + state.vy_mps * back_s + dy,
+                state.alt_m + state.vz_mps * back_s,
+                state.vx_mps,
+                state.vy_mps,
+                state.vz_mps,
+            )
+            frame = encode_frame(due.kind, self.config.icao, self.config.callsign, tx, self.config.origin)
+            frames.append(OutFrame(frame, due.t_s, self._seq))
+            self._seq += 1
+            self.sent += 1
+        return frames
