@@ -37,7 +37,6 @@ import queue
 import signal
 import struct
 import time
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -45,7 +44,7 @@ import zenoh
 
 from broadcaster.keys import FrameMeta, RunKeys
 
-__all__ = ["Node", "NodeSettings", "Participant", "TickOutput"]
+__all__ = ["TRAFFIC_ID", "Node", "NodeSettings", "Participant", "TickOutput", "process_ids"]
 
 log = logging.getLogger(__name__)
 
@@ -305,5 +304,16 @@ class Node:
             self._pump(participant, min(remaining, 0.05))
 
 
-def parse_peers(ids: Iterable[str], own: str) -> tuple[str, ...]:
-    return tuple(sorted(set(ids) - {own}))
+TRAFFIC_ID = "traffic"
+
+
+def process_ids(scenario: dict[str, Any]) -> list[str]:
+    """The ids of every lockstep process of a scenario (plain-dict form).
+
+    One process per UAV, named by the UAV's id, and one traffic generator,
+    `traffic`, if the scenario has intruders.
+    """
+    ids = [str(u["id"]) for u in scenario["uavs"]]
+    if scenario.get("intruders"):
+        ids.append(TRAFFIC_ID)
+    return ids

@@ -17,23 +17,15 @@ from typing import Any
 from broadcaster.channel import ChannelModel
 from broadcaster.geo import GeoOrigin
 from broadcaster.keys import FrameMeta
-from broadcaster.node import Node, NodeSettings, TickOutput
+from broadcaster.node import Node, NodeSettings, TickOutput, process_ids
 from broadcaster.zenoh_io import add_zenoh_args, config_from_args
 from uav_agent.core import AgentConfig, AgentCore
 from uav_agent.guidance import GuidanceConfig
 from uav_agent.kinematics import Limits
 
-__all__ = ["AgentParticipant", "agent_config_from_scenario", "build_parser", "main", "participants_of"]
+__all__ = ["AgentParticipant", "agent_config_from_scenario", "build_parser", "main"]
 
 log = logging.getLogger(__name__)
-
-
-def participants_of(scenario: dict[str, Any]) -> list[str]:
-    """The ids of every lockstep process of a scenario: one per UAV, one traffic generator."""
-    ids = [u["id"] for u in scenario["uavs"]]
-    if scenario.get("intruders"):
-        ids.append("traffic")
-    return ids
 
 
 def agent_config_from_scenario(scenario: dict[str, Any], uav_id: str) -> AgentConfig:
@@ -151,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     settings = NodeSettings(
         run=args.run,
         proc_id=args.id,
-        peers=tuple(sorted(set(participants_of(scenario)) - {args.id})),
+        peers=tuple(sorted(set(process_ids(scenario)) - {args.id})),
         step_s=float(scenario["step_s"]),
         duration_s=float(scenario["duration_s"]),
         clock=str(scenario["clock"]),

@@ -1,0 +1,86 @@
+"""The traffic generator's tick: every scripted intruder moves and transmits.
+
+Pure (no Zenoh, no clock). The intruders broadcast through the same squitter
+schedule, channel position noise and DF17 encoder as the UAVs, and hear
+nothing: they never avoid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from broadcaster.channel import ChannelModel
+from broadcaster.frames import TransmittedState, encode_frame
+from broadcaster.geo import GeoOrigin
+from broadcaster.schedule import SquitterSchedule
+from traffic_gen.script import IntruderScript, IntruderState
+
+__all__ = ["TrafficCore", "TrafficFrame"]
+
+
+@dataclass(frozen=True)
+class TrafficFrame:
+    icao: int
+    frame: bytes
+    t_sent_s: float
+    seq: int
+
+
+class TrafficCore:
+    def __init__(
+        self,
+        scripts: list[IntruderScript],
+        *,
+        origin: GeoOrigin,
+        step_s: float,
+        channel: ChannelModel,
+        seed: int,
+    ) -> None:
+        self.origin = origin
+        self.step_s = step_s
+        self.channel = channel
+        self.intruders = [IntruderState.start(s) for s in scripts]
+        self.schedules = [SquitterSchedule(s.icao, seed=seed) for s in scripts]
+        self._seq = [0] * len(scripts)
+        self.sent = 0
+
+    def step(self, t_s: float) -> tuple[list[TrafficFrame], list[dict[str, Any]]]:
+        """Frames due by t_s and the truth at t_s; then every intruder advances one step."""
+        frames: list[TrafficFrame] = []
+        truth: list[dict[str, Any]] = []
+        for i, (state, schedule) in enumerate(zip(self.intruders, self.schedules, strict=True)):
+            s = state.script
+            for due in schedule.due(t_s):
+                back_s = due.t_s - t_s
+                dx, dy = self.channel.position_error_m(s.icao, self._seq[i])
+                tx = TransmittedState(
+                    state.x_m + state.vx_mps * back_s + dx,
+                    state.y_m + state.vy_mps * back_s + dy,
+                    s.alt_m,
+                    state.vx_mps,
+                    state.vy_mps,
+                    0.0,
+                )
+                frame = encode_frame(due.kind, s.icao, s.callsign, tx, self.origin)
+                frames.append(TrafficFrame(s.icao, frame, due.t_s, self._seq[i]))
+                self._seq[i] += 1
+                self.sent += 1
+            truth.append(
+                {
+                    "id": s.id,
+                    "kind": "intruder",
+                    "icao": f"{s.icao:06X}",
+                    "x_m": state.x_m,
+                    "y_m": state.y_m,
+                    "alt_m": s.alt_m,
+                    "vx_mps": state.vx_mps,
+                    "vy_mps": state.vy_mps,
+                    "vz_mps": 0.0,
+                    "heading_deg": math.degrees(state.track_rad),
+                    "speed_mps": state.speed_mps,
+                }
+            )
+            state.advance(self.step_s)
+        return frames, truth
