@@ -23,8 +23,9 @@ turn, as everywhere else in uavsim). With ``v = gs * (sin trk, cos trk)``:
 
 Horizontal motion is an exact constant-rate turn over the step (a rotation of the
 velocity by ``-omega*dt`` in the mathematical sense); vertical motion is constant
-vertical speed. The ``omega -> 0`` limit is exact and branch-free: ``sin(a)/omega`` and
-``(1 - cos a)/omega`` (``a = omega*dt``) are written with ``np.sinc``, so the transition
+vertical speed. The ``omega -> 0`` limit is exact: ``sin(a)/omega`` and
+``(1 - cos a)/omega`` (``a = omega*dt``) are written as sinc functions (``np.sinc`` for
+stacks of states, ``sin(a)/a`` guarded at ``a == 0`` for one state), so the transition
 degrades smoothly to the CV model; the Jacobian uses Taylor series below ``|a| < 1e-2``.
 
 Process noise (``ct_process_noise`` / ``cv_process_noise``): continuous white
@@ -39,6 +40,7 @@ the filter's propagation (a common CT approximation, Bar-Shalom et al. 2001, 11.
 
 from __future__ import annotations
 
+import math
 from typing import Final
 
 import numpy as np
@@ -78,18 +80,29 @@ _SMALL_TURN_RAD: Final = 1e-2
 
 
 def _turn_factors(
-    omega_radps: FloatArray | float, dt_s: float
+    omega_radps: FloatArray, dt_s: float
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Return ``(sin a / omega, (1 - cos a) / omega, cos a, sin a)`` with ``a = omega*dt``.
 
     Both quotients are finite at ``omega = 0`` (limits ``dt`` and ``0``).
     """
-    a = np.asarray(omega_radps, dtype=float) * dt_s
+    a = omega_radps * dt_s
     # np.sinc(t) = sin(pi t)/(pi t): sin(a)/omega = dt * sinc(a/pi) and
     # (1 - cos a)/omega = 2 sin^2(a/2)/omega = dt * (a/2) * sinc(a/(2 pi))^2.
     sin_over_omega = dt_s * np.sinc(a / np.pi)
     one_minus_cos_over_omega = dt_s * 0.5 * a * np.sinc(a / (2.0 * np.pi)) ** 2
     return sin_over_omega, one_minus_cos_over_omega, np.cos(a), np.sin(a)
+
+
+def _turn_factors_scalar(omega_radps: float, dt_s: float) -> tuple[float, float, float, float]:
+    """Scalar twin of :func:`_turn_factors` (filterpy calls ``fx`` once per sigma point)."""
+    a = omega_radps * dt_s
+    sin_a, cos_a = math.sin(a), math.cos(a)
+    if a == 0.0:
+        return dt_s, 0.0, cos_a, sin_a
+    half = 0.5 * a
+    sinc_half = math.sin(half) / half
+    return dt_s * sin_a / a, dt_s * half * sinc_half * sinc_half, cos_a, sin_a
 
 
 def ct_transition(x: FloatArray, dt_s: float) -> FloatArray:
@@ -104,13 +117,27 @@ def ct_transition(x: FloatArray, dt_s: float) -> FloatArray:
         The propagated state(s), same shape as ``x`` (a new array).
     """
     x = np.asarray(x, dtype=float)
+    if x.ndim == 1:
+        px, py, vx, vy, omega, pz, vz = x.tolist()
+        s, c, cos_a, sin_a = _turn_factors_scalar(omega, dt_s)
+        return np.array(
+            [
+                px + s * vx + c * vy,
+                py + s * vy - c * vx,
+                cos_a * vx + sin_a * vy,
+                -sin_a * vx + cos_a * vy,
+                omega,
+                pz + vz * dt_s,
+                vz,
+            ]
+        )
     px, py, vx, vy, omega, pz, vz = (x[..., k] for k in range(CT_DIM))
-    s, c, cos_a, sin_a = _turn_factors(omega, dt_s)
+    s_arr, c_arr, cos_arr, sin_arr = _turn_factors(omega, dt_s)
     out = np.empty_like(x)
-    out[..., 0] = px + s * vx + c * vy
-    out[..., 1] = py + s * vy - c * vx
-    out[..., 2] = cos_a * vx + sin_a * vy
-    out[..., 3] = -sin_a * vx + cos_a * vy
+    out[..., 0] = px + s_arr * vx + c_arr * vy
+    out[..., 1] = py + s_arr * vy - c_arr * vx
+    out[..., 2] = cos_arr * vx + sin_arr * vy
+    out[..., 3] = -sin_arr * vx + cos_arr * vy
     out[..., 4] = omega
     out[..., 5] = pz + vz * dt_s
     out[..., 6] = vz
@@ -129,8 +156,7 @@ def ct_jacobian(x: FloatArray, dt_s: float) -> FloatArray:
     """
     x = np.asarray(x, dtype=float)
     vx, vy, omega = float(x[2]), float(x[3]), float(x[4])
-    s_arr, c_arr, cos_arr, sin_arr = _turn_factors(omega, dt_s)
-    s, c, cos_a, sin_a = float(s_arr), float(c_arr), float(cos_arr), float(sin_arr)
+    s, c, cos_a, sin_a = _turn_factors_scalar(omega, dt_s)
     a = omega * dt_s
     if abs(a) < _SMALL_TURN_RAD:
         a2 = a * a
@@ -154,10 +180,12 @@ def ct_jacobian(x: FloatArray, dt_s: float) -> FloatArray:
     return F
 
 
-def _white_accel_block(dt_s: float, psd: float) -> FloatArray:
-    """Discretised continuous white-acceleration noise for one (position, velocity) pair."""
+def _add_white_accel(Q: FloatArray, pos: int, vel: int, dt_s: float, psd: float) -> None:
+    """Add the discretised white-acceleration noise of one (position, velocity) pair."""
     t = abs(dt_s)
-    return psd * np.array([[t**3 / 3.0, t**2 / 2.0], [t**2 / 2.0, t]])
+    Q[pos, pos] = psd * t**3 / 3.0
+    Q[pos, vel] = Q[vel, pos] = psd * t**2 / 2.0
+    Q[vel, vel] = psd * t
 
 
 def ct_process_noise(
@@ -176,10 +204,9 @@ def ct_process_noise(
         turn_rate_psd_rad2ps3: white turn-rate-acceleration PSD, rad^2/s^3.
     """
     Q = np.zeros((CT_DIM, CT_DIM))
-    horizontal = _white_accel_block(dt_s, accel_psd_m2ps3)
-    for pos, vel in ((0, 2), (1, 3)):
-        Q[np.ix_((pos, vel), (pos, vel))] = horizontal
-    Q[np.ix_((5, 6), (5, 6))] = _white_accel_block(dt_s, vertical_accel_psd_m2ps3)
+    _add_white_accel(Q, 0, 2, dt_s, accel_psd_m2ps3)
+    _add_white_accel(Q, 1, 3, dt_s, accel_psd_m2ps3)
+    _add_white_accel(Q, 5, 6, dt_s, vertical_accel_psd_m2ps3)
     Q[CT_OMEGA_INDEX, CT_OMEGA_INDEX] = turn_rate_psd_rad2ps3 * abs(dt_s)
     return Q
 
@@ -204,7 +231,7 @@ def cv_process_noise(
     Q = np.zeros((CV_DIM, CV_DIM))
     psds = (accel_psd_m2ps3, accel_psd_m2ps3, vertical_accel_psd_m2ps3)
     for pos, vel, psd in zip(CV_POSITION_INDEX, CV_VELOCITY_INDEX, psds, strict=True):
-        Q[np.ix_((pos, vel), (pos, vel))] = _white_accel_block(dt_s, psd)
+        _add_white_accel(Q, pos, vel, dt_s, psd)
     return Q
 
 

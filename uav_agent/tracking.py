@@ -287,12 +287,16 @@ class TrackEstimate:
 # --------------------------------------------------------------------------- filters
 
 
+_CT_POSITION_LIST: Final = list(CT_POSITION_INDEX)
+_CT_VELOCITY_LIST: Final = list(CT_VELOCITY_INDEX)
+
+
 def _ct_position_hx(x: FloatArray) -> FloatArray:
-    return np.asarray(x)[..., list(CT_POSITION_INDEX)]
+    return np.asarray(x)[..., _CT_POSITION_LIST]
 
 
 def _ct_velocity_hx(x: FloatArray) -> FloatArray:
-    return np.asarray(x)[..., list(CT_VELOCITY_INDEX)]
+    return np.asarray(x)[..., _CT_VELOCITY_LIST]
 
 
 class _MotionFilter(ABC):
@@ -308,6 +312,11 @@ class _MotionFilter(ABC):
         self.config = config
         self.H_position = selection_matrix(self.position_index, self.dim_x)
         self.H_velocity = selection_matrix(self.velocity_index, self.dim_x)
+        # Index arrays built once: np.ix_ costs more than the rest of a KF update.
+        pos, vel = list(self.position_index), list(self.velocity_index)
+        self.state_index = {Kind.POSITION: pos, Kind.VELOCITY: vel}
+        self.block_index = {Kind.POSITION: np.ix_(pos, pos), Kind.VELOCITY: np.ix_(vel, vel)}
+        self.estimate_index = np.ix_(pos + vel, pos + vel)
 
     @property
     @abstractmethod
@@ -344,9 +353,6 @@ class _MotionFilter(ABC):
 
     def measurement_matrix(self, kind: Kind) -> FloatArray:
         return self.H_position if kind is Kind.POSITION else self.H_velocity
-
-    def index(self, kind: Kind) -> tuple[int, int, int]:
-        return self.position_index if kind is Kind.POSITION else self.velocity_index
 
 
 def _ct_process_noise(config: TrackingConfig, dt_s: float) -> FloatArray:
@@ -658,9 +664,8 @@ class Track:
             return False
         dt_s = t_s - self._t_s
         x_prior, P_prior = self._filter.peek(dt_s)
-        idx = self._filter.index(kind)
-        y = z - x_prior[list(idx)]
-        S = P_prior[np.ix_(idx, idx)] + R
+        y = z - x_prior[self._filter.state_index[kind]]
+        S = P_prior[self._filter.block_index[kind]] + R
         d2 = float(y @ np.linalg.solve(S, y))
         self.last_mahalanobis2 = d2
         if d2 > self._gate_threshold:
@@ -731,13 +736,12 @@ class Track:
 
     def _estimate(self, t_s: float, x: FloatArray, P: FloatArray) -> TrackEstimate:
         f = self._filter
-        idx = [*f.position_index, *f.velocity_index]
-        v = x[list(f.velocity_index)]
+        v = x[f.state_index[Kind.VELOCITY]]
         return TrackEstimate(
             t_s=float(t_s),
-            p_m=x[list(f.position_index)],
+            p_m=x[f.state_index[Kind.POSITION]],
             v_mps=v,
-            P=P[np.ix_(idx, idx)],
+            P=P[f.estimate_index],
             track_rad=float(math.atan2(v[0], v[1]) % (2.0 * math.pi)),
             gs_mps=float(math.hypot(v[0], v[1])),
             turn_rate_radps=0.0 if f.omega_index is None else float(x[f.omega_index]),
