@@ -65,13 +65,36 @@ _DIFF_MAX_CODE = 125
 
 _VRATE_SOURCES = {"gnss": 0, "baro": 1}
 
+_INF = math.inf
+
+
+def _speed_allowed(field: str, subtype: int, chosen: bool) -> str:
+    note = f"subtype {subtype}, chosen for this speed" if chosen else f"subtype {subtype}"
+    limit = SPEED_KT_LIMIT[subtype]
+    return f"-{limit:g} < {field} < {limit:g} ({note})"
+
+
+# Messages are built once here: formatting them per call would cost more than
+# the encoding itself.
+_SPEED_ALLOWED = {
+    (field, subtype, chosen): _speed_allowed(field, subtype, chosen)
+    for field in ("east_kt", "north_kt")
+    for subtype in SPEED_KT_LIMIT
+    for chosen in (False, True)
+}
+_AUTO_ALLOWED = {
+    field: f"-{SPEED_KT_LIMIT[2]:g} < {field} < {SPEED_KT_LIMIT[2]:g} "
+    f"(subtype 1 below {SPEED_KT_LIMIT[1]:g} kt, else 2)"
+    for field in ("east_kt", "north_kt")
+}
+_VRATE_ALLOWED = f"-{VRATE_FPM_LIMIT:g} < vrate_fpm < {VRATE_FPM_LIMIT:g}"
+_DIFF_ALLOWED = f"-{GNSS_BARO_DIFF_FT_LIMIT:g} < gnss_baro_diff_ft < {GNSS_BARO_DIFF_FT_LIMIT:g}"
+
 
 def _signed_code(
-    field: str, value: float, step: float, max_code: int, limit: float, note: str = ""
+    number: float, step: float, max_code: int, field: str, value: object, allowed: str
 ) -> tuple[int, int]:
-    """Return ``(sign_bit, magnitude_code)`` with code = round(|value| / step) + 1."""
-    allowed = f"-{limit:g} < {field} < {limit:g}{note}"
-    number = check_real(field, value, allowed, -limit, limit)
+    """Return ``(sign_bit, code)`` with code = round(|number| / step) + 1."""
     magnitude = math.floor(abs(number) / step + 0.5)
     if magnitude > max_code:
         raise OutOfRangeError(field, value, allowed)
@@ -118,30 +141,38 @@ def encode_airborne_velocity(
     """
     address = parse_icao(icao)
     if subtype is None:
-        east = check_real("east_kt", east_kt, "a finite number", -math.inf, math.inf)
-        north = check_real("north_kt", north_kt, "a finite number", -math.inf, math.inf)
+        east = check_real("east_kt", east_kt, _AUTO_ALLOWED["east_kt"], -_INF, _INF)
+        north = check_real("north_kt", north_kt, _AUTO_ALLOWED["north_kt"], -_INF, _INF)
         limit = SPEED_KT_LIMIT[1]
         st = 1 if abs(east) < limit and abs(north) < limit else 2
-        note = " (subtype 2, chosen for this speed)" if st == 2 else " (subtype 1)"
+        chosen = True
     else:
         st = check_int("subtype", subtype, 0, 7)
         if st not in SPEED_KT_LIMIT:
             raise OutOfRangeError(
                 "subtype", subtype, "subtype in {1, 2} (ground velocity; 3-4 airspeed unsupported)"
             )
-        note = f" (subtype {st})"
+        chosen = False
+        east_allowed = _SPEED_ALLOWED["east_kt", st, False]
+        north_allowed = _SPEED_ALLOWED["north_kt", st, False]
+        east = check_real("east_kt", east_kt, east_allowed, -_INF, _INF)
+        north = check_real("north_kt", north_kt, north_allowed, -_INF, _INF)
     step = _SPEED_STEP_KT[st]
-    limit = SPEED_KT_LIMIT[st]
-    ew_sign, ew_code = _signed_code("east_kt", east_kt, step, _SPEED_MAX_CODE, limit, note)
-    ns_sign, ns_code = _signed_code("north_kt", north_kt, step, _SPEED_MAX_CODE, limit, note)
+    ew_sign, ew_code = _signed_code(
+        east, step, _SPEED_MAX_CODE, "east_kt", east_kt, _SPEED_ALLOWED["east_kt", st, chosen]
+    )
+    ns_sign, ns_code = _signed_code(
+        north, step, _SPEED_MAX_CODE, "north_kt", north_kt, _SPEED_ALLOWED["north_kt", st, chosen]
+    )
 
     if vrate_fpm is None:
         vr_sign, vr_code = 0, 0
     else:
+        vrate = check_real("vrate_fpm", vrate_fpm, _VRATE_ALLOWED, -_INF, _INF)
         vr_sign, vr_code = _signed_code(
-            "vrate_fpm", vrate_fpm, _VRATE_STEP_FPM, _VRATE_MAX_CODE, VRATE_FPM_LIMIT
+            vrate, _VRATE_STEP_FPM, _VRATE_MAX_CODE, "vrate_fpm", vrate_fpm, _VRATE_ALLOWED
         )
-    if not isinstance(vrate_source, str):
+    if type(vrate_source) is not str:
         raise FieldTypeError("vrate_source", vrate_source, "'gnss' or 'baro'")
     vr_src = _VRATE_SOURCES.get(vrate_source)
     if vr_src is None:
@@ -149,13 +180,11 @@ def encode_airborne_velocity(
     if gnss_baro_diff_ft is None:
         diff_sign, diff_code = 0, 0
     else:
+        diff = check_real("gnss_baro_diff_ft", gnss_baro_diff_ft, _DIFF_ALLOWED, -_INF, _INF)
         diff_sign, diff_code = _signed_code(
-            "gnss_baro_diff_ft",
-            gnss_baro_diff_ft,
-            _DIFF_STEP_FT,
-            _DIFF_MAX_CODE,
-            GNSS_BARO_DIFF_FT_LIMIT,
-        )
+            diff, _DIFF_STEP_FT, _DIFF_MAX_CODE, "gnss_baro_diff_ft", gnss_baro_diff_ft,
+            _DIFF_ALLOWED,
+        )  # fmt: skip
     nac = check_int("nac_v", nac_v, 0, 7)
     ic = 1 if check_flag("intent_change", intent_change) else 0
     ifr_bit = 1 if check_flag("ifr", ifr) else 0

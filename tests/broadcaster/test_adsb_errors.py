@@ -96,8 +96,8 @@ NUMERIC_FIELDS = [
     ("position", "lat_deg", "-90 <= lat_deg <= 90"),
     ("position", "lon_deg", "-180 <= lon_deg <= 180"),
     ("position", "alt_ft", "-1000 <= alt_ft <= 126700"),
-    ("velocity", "east_kt", "finite"),
-    ("velocity", "north_kt", "finite"),
+    ("velocity", "east_kt", "-4086 < east_kt < 4086 (subtype 1 below 1021.5 kt, else 2)"),
+    ("velocity", "north_kt", "-4086 < north_kt < 4086 (subtype 1 below 1021.5 kt, else 2)"),
     ("velocity", "vrate_fpm", "-32608 < vrate_fpm < 32608"),
     ("velocity", "gnss_baro_diff_ft", "-3137.5 < gnss_baro_diff_ft < 3137.5"),
 ]
