@@ -103,7 +103,9 @@ class AgentCore:
             track_rad=config.heading_rad,
         )
         self.receiver = Receiver(config.origin, own_icao=config.icao)
-        self.tracker = Tracker(filter_name=config.filter_name, track_timeout_s=config.track_timeout_s)
+        self.tracker = Tracker(
+            filter_name=config.filter_name, track_timeout_s=config.track_timeout_s, owner=config.id
+        )
         self.guidance = Guidance(config.guidance, cruise_speed_mps=config.speed_mps)
         self.schedule = SquitterSchedule(config.icao, seed=config.seed)
         self.arrived = False
@@ -232,7 +234,7 @@ class AgentCore:
             "decoded": rx.decoded_total,
             "pending": rx.pending,
             "rejected": dict(sorted(rx.rejected.items())),
-            "tracker_rejected": dict(sorted(self.tracker.rejected_counts().items())),
+            "tracker": dict(sorted(self.tracker.counters.items())),
         }
 
     # ---------------------------------------------------------------- helpers
@@ -248,14 +250,13 @@ class AgentCore:
                 self.tracker.update_position(
                     report.icao, report.t_s, (report.x_m, report.y_m, report.alt_m)
                 )
-                if report.icao not in self._known and self.tracker.has(report.icao):
+                if report.icao not in self._known and report.icao in self.tracker:
                     self._known.add(report.icao)
                     events.append({"kind": "track_started", "icao": f"{report.icao:06X}"})
             elif isinstance(report, VelocityReport):
-                if self.tracker.has(report.icao):
-                    self.tracker.update_velocity(
-                        report.icao, report.t_s, (report.vx_mps, report.vy_mps, report.vz_mps)
-                    )
+                self.tracker.update_velocity(
+                    report.icao, report.t_s, (report.vx_mps, report.vy_mps, report.vz_mps)
+                )
         for heard in held:
             heapq.heappush(self._inbox, heard)
 

@@ -1,0 +1,160 @@
+"""`uavsim`: the one command line of the simulator.
+
+    uavsim run SCENARIO.yaml     run a scenario: processes, clock, record, score, plots
+    uavsim validate SCENARIO     check a scenario file without running it
+    uavsim list                  the scenario library
+    uavsim agent ...             one UAV agent process (what `run` starts)
+    uavsim traffic ...           the traffic generator process (what `run` starts)
+    uavsim adsb encode|decode    encode DF17 frames / decode frames with pyModeS
+    uavsim filters               the paper's section 5.1 filter comparison
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from broadcaster import cli_adsb
+
+__all__ = ["build_parser", "main"]
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from scenarios.runner import RunOptions, run_scenario
+    from scenarios.schema import ScenarioError, find_scenario, load_scenario
+
+    path = find_scenario(args.scenario)
+    try:
+        scenario = load_scenario(path, seed=args.seed)
+    except ScenarioError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    overrides = {}
+    if args.clock:
+        overrides["clock"] = args.clock
+    if args.time_scale is not None:
+        if not args.time_scale > 0:
+            print(f"uavsim run: --time-scale: {args.time_scale} must be > 0", file=sys.stderr)
+            return 2
+        overrides["time_scale"] = args.time_scale
+    if args.duration_s is not None:
+        if not args.duration_s > 0:
+            print(f"uavsim run: --duration-s: {args.duration_s} must be > 0", file=sys.stderr)
+            return 2
+        overrides["duration_s"] = args.duration_s
+    if overrides:
+        import dataclasses
+
+        scenario = dataclasses.replace(scenario, **overrides)
+    out_dir = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    result = run_scenario(
+        scenario,
+        RunOptions(out_dir=out_dir, progress=not args.quiet, fail_on_los=args.fail_on_los),
+    )
+    return result.exit_code
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from scenarios.schema import validate_main
+
+    return max(validate_main(p) for p in args.scenarios)
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    from scenarios.schema import ScenarioError, library_scenarios, load_scenario
+
+    for name, path in library_scenarios().items():
+        try:
+            s = load_scenario(path)
+            first = (s.description.strip().splitlines() or [""])[0]
+            print(f"{name:24s} {len(s.uavs):3d} uavs {len(s.intruders):3d} intruders  {first}")
+        except ScenarioError as exc:
+            print(f"{name:24s} INVALID: {exc}")
+    return 0
+
+
+def _cmd_agent(args: argparse.Namespace) -> int:
+    from uav_agent.process import main as agent_main
+
+    return agent_main(args.rest)
+
+
+def _cmd_traffic(args: argparse.Namespace) -> int:
+    from traffic_gen.process import main as traffic_main
+
+    return traffic_main(args.rest)
+
+
+def _cmd_filters(args: argparse.Namespace) -> int:
+    from uav_agent.filters_experiment import main as filters_main
+
+    return filters_main(args.rest)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="uavsim",
+        description=(
+            "Zenoh-distributed multi-UAV simulator for ADS-B-based collision avoidance: "
+            "every UAV is its own process, hears the others only through real DF17 "
+            "squitters, tracks them with a UKF and resolves velocity-obstacle conflicts."
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="Run `uavsim COMMAND --help` for the options of each command.",
+    )
+    sub = parser.add_subparsers(title="commands", metavar="COMMAND")
+
+    run = sub.add_parser(
+        "run",
+        help="run a scenario (processes, clock, record, score, plots)",
+        description=(
+            "Validate SCENARIO, start one process per UAV plus the traffic generator, run "
+            "the clock, record everything, score the run and write summary.json, "
+            "trajectories.csv, events.jsonl, adsb.log and PNG plots into the output folder. "
+            "Exit codes: 0 completed, 1 LoS with --fail-on-los, 2 invalid input, 3 a process "
+            "died (results are still written)."
+        ),
+    )
+    run.add_argument("scenario", help="a scenario YAML file, or the name of a library scenario")
+    run.add_argument("--out", metavar="DIR", help="output folder (default runs/<name>-<timestamp>/)")
+    run.add_argument("--seed", type=int, help="override the scenario's seed")
+    run.add_argument("--clock", choices=("lockstep", "realtime"), help="override the scenario's clock")
+    run.add_argument("--time-scale", type=float, help="simulated seconds per wall second (realtime)")
+    run.add_argument("--duration-s", type=float, help="override the scenario's duration")
+    run.add_argument("--fail-on-los", action="store_true", help="exit 1 if any pair lost separation")
+    run.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    run.set_defaults(func=_cmd_run)
+
+    validate = sub.add_parser("validate", help="check scenario files without running them")
+    validate.add_argument("scenarios", nargs="+", help="scenario YAML files or library names")
+    validate.set_defaults(func=_cmd_validate)
+
+    lst = sub.add_parser("list", help="list the scenario library")
+    lst.set_defaults(func=_cmd_list)
+
+    for name, func, text in (
+        ("agent", _cmd_agent, "run one UAV agent process (see `uavsim agent --help`)"),
+        ("traffic", _cmd_traffic, "run the traffic generator process"),
+        ("filters", _cmd_filters, "the paper's section 5.1 UKF/EKF/KF comparison"),
+    ):
+        p = sub.add_parser(name, help=text, add_help=False)
+        p.add_argument("rest", nargs=argparse.REMAINDER)
+        p.set_defaults(func=func)
+
+    cli_adsb.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not hasattr(args, "func"):
+        parser.print_help()
+        return 2
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

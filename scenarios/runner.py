@@ -1,0 +1,420 @@
+"""`uavsim run`: launch a scenario as many processes, keep the clock, record, score.
+
+The runner is the hub of a local run: its Zenoh session is a router on a free
+loopback port, every agent and the traffic generator connect to it as clients
+(a star: measured ~2x faster than a full mesh at 20 processes, and sound for
+per-sender end-of-step markers). The runner does not tick anything in
+lockstep: the processes clock themselves from each other's markers; the
+runner says `start` once every process has heard every other (the two-way
+hello), then only records what is published and watches liveliness.
+
+Everything recorded is kept in memory and also journaled, as received, to
+`journal.jsonl` in the output folder (flushed every second), so a run that is
+interrupted still leaves its records on disk. At the end the record is scored
+(scenarios.metrics) and written (scenarios.report).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import logging
+import math
+import os
+import queue
+import signal
+import socket
+import subprocess
+import sys
+import time
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+import zenoh
+
+from broadcaster.keys import FrameMeta, RunKeys
+from broadcaster.node import TRAFFIC_ID, process_ids
+from broadcaster.zenoh_io import make_config, zenoh_argv
+from scenarios.metrics import summarise
+from scenarios.record import AdsbStats, Event, Fault, Record, TrackSample, TruthSample
+from scenarios.report import format_table, write_outputs
+from scenarios.schema import Scenario, scenario_to_dict
+
+__all__ = ["RunOptions", "RunResult", "run_scenario"]
+
+log = logging.getLogger(__name__)
+
+EXIT_OK = 0
+EXIT_LOS = 1
+EXIT_INVALID = 2
+EXIT_FAULT = 3
+RUNNER_ID = "runner"
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    out_dir: Path
+    progress: bool = True
+    fail_on_los: bool = False
+    start_timeout_s: float = 60.0
+    stall_timeout_s: float = 60.0
+    # For fault tests: extra arguments per process id.
+    extra_args: dict[str, list[str]] = field(default_factory=dict)
+
+
+@dataclass
+class RunResult:
+    exit_code: int
+    summary: dict[str, Any]
+    out_dir: Path
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+class _Progress:
+    """A one-line progress bar on stderr: simulated time, conflicts and LoS so far."""
+
+    def __init__(self, enabled: bool, duration_s: float) -> None:
+        self.enabled = enabled
+        self.duration_s = duration_s
+        self.tty = sys.stderr.isatty()
+        self._last_draw = 0.0
+        self._last_decile = -1
+
+    def update(self, t_s: float, conflicts: int, los: int, *, final: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        fraction = min(max(t_s / self.duration_s, 0.0), 1.0) if self.duration_s > 0 else 1.0
+        text = (
+            f"[{'#' * int(fraction * 30):<30}] t={t_s:7.1f}/{self.duration_s:.0f} s  "
+            f"conflicts {conflicts}  LoS {los}"
+        )
+        if self.tty:
+            if final or now - self._last_draw >= 0.1:
+                sys.stderr.write("\r" + text + ("\n" if final else ""))
+                sys.stderr.flush()
+                self._last_draw = now
+        else:
+            decile = int(fraction * 10)
+            if final or decile > self._last_decile:
+                self._last_decile = decile
+                sys.stderr.write(text + "\n")
+                sys.stderr.flush()
+
+
+class _Recorder:
+    """Turns what the run publishes into a Record, journaling it as it comes."""
+
+    def __init__(self, scenario: dict[str, Any], keys: RunKeys, journal: IO[str]) -> None:
+        self.keys = keys
+        self.record = Record()
+        self.journal = journal
+        self._last_flush = time.monotonic()
+        for kind, entries in (("uav", scenario["uavs"]), ("intruder", scenario["intruders"])):
+            for a in entries:
+                self.record.add_aircraft(a["id"], icao=a["icao"], kind=kind)
+        self.radius_m = float(scenario["separation"]["horizontal_m"])
+        self.vertical_m = float(scenario["separation"].get("vertical_m") or math.inf)
+        self.hello: dict[str, set[str]] = {}
+        self.synced: dict[str, int] = {}
+        self.final: dict[str, dict[str, Any]] = {}
+        self.gone: set[str] = set()
+        self.conflicts = 0
+        self.los_pairs: set[tuple[str, str]] = set()
+        self.sim_time_s = 0.0
+        self._latest: dict[str, tuple[float, float, float, float, str]] = {}
+        self.bad_samples = 0
+
+    def _journal(self, kind: str, data: Any) -> None:
+        self.journal.write(json.dumps({"kind": kind, **data}, separators=(",", ":")) + "\n")
+        now = time.monotonic()
+        if now - self._last_flush >= 1.0:
+            self.journal.flush()
+            self._last_flush = now
+
+    def handle(self, key: str, payload: bytes, attachment: bytes | None) -> None:
+        try:
+            self._handle(key, payload, attachment)
+        except Exception:
+            self.bad_samples += 1
+            log.debug("runner: dropped bad sample on %s", key, exc_info=True)
+
+    def _handle(self, key: str, payload: bytes, attachment: bytes | None) -> None:
+        kind, name = self.keys.classify(key)
+        if kind == "adsb":
+            meta = FrameMeta.unpack(attachment or b"")
+            self.record.add_adsb_frame(meta.t_sent_s, payload)
+            self._journal("adsb", {"t_s": meta.t_sent_s, "hex": payload.hex().upper()})
+        elif kind == "truth":
+            msg = json.loads(payload)
+            t_s = float(msg["t_s"])
+            self.sim_time_s = max(self.sim_time_s, t_s)
+            for a in msg["aircraft"]:
+                self.record.add_truth(
+                    TruthSample(
+                        t_s, a["id"], a["kind"], a["x_m"], a["y_m"], a["alt_m"], a["vx_mps"],
+                        a["vy_mps"], a["vz_mps"], a["heading_deg"] % 360.0, a["speed_mps"],
+                    )
+                )
+                self._check_los(t_s, a)
+            for tr in msg.get("tracks", []):
+                self.record.add_track(
+                    TrackSample(
+                        t_s, tr["observer"], tr["target_icao"], tr["x_m"], tr["y_m"], tr["alt_m"],
+                        tr["vx_mps"], tr["vy_mps"],
+                    )
+                )
+            self._journal("truth", msg)
+        elif kind == "event":
+            msg = json.loads(payload)
+            if msg.get("final"):
+                record = msg["record"]
+                self.final[name] = record
+                adsb = record.get("adsb", {})
+                if "delivered" in adsb:
+                    self.record.add_adsb_stats(
+                        AdsbStats(
+                            record["id"], adsb["sent"], adsb["delivered"], adsb["lost"],
+                            adsb["decoded"], dict(adsb.get("rejected", {})),
+                        )
+                    )
+                self._journal("final", {"id": name, "record": record})
+                return
+            t_s = float(msg["t_s"])
+            for e in msg["events"]:
+                data = {k: v for k, v in e.items() if k not in ("id", "kind")}
+                self.record.add_event(Event(t_s, e["id"], e["kind"], data))
+                if e["kind"] == "conflict_detected":
+                    self.conflicts += 1
+            self._journal("events", msg)
+        elif kind == "sync":
+            step = int.from_bytes(payload[:8], "little", signed=True)
+            self.synced[name] = max(self.synced.get(name, -1), step)
+        elif kind == "hello":
+            self.hello[name] = set(json.loads(payload))
+
+    def _check_los(self, t_s: float, a: dict[str, Any]) -> None:
+        me = a["id"]
+        self._latest[me] = (t_s, a["x_m"], a["y_m"], a["alt_m"], a["kind"])
+        for other, (t_o, x, y, alt, kind) in self._latest.items():
+            if other == me or t_o != t_s or (kind == "intruder" and a["kind"] == "intruder"):
+                continue
+            if math.hypot(x - a["x_m"], y - a["y_m"]) < self.radius_m and abs(alt - a["alt_m"]) < self.vertical_m:
+                pair = (min(me, other), max(me, other))
+                self.los_pairs.add(pair)
+
+    def flush(self) -> None:
+        self.journal.flush()
+
+
+def _spawn(
+    argv: list[str], log_path: Path
+) -> subprocess.Popen[bytes]:
+    log_file = open(log_path, "wb")  # noqa: SIM115 - owned by the child for its lifetime
+    try:
+        return subprocess.Popen(
+            argv, stdout=log_file, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+    finally:
+        log_file.close()
+
+
+def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
+    """Run one scenario to the end and write its outputs; see the module docstring."""
+    scenario_dict = scenario_to_dict(scenario)
+    out_dir = options.out_dir
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "logs").mkdir(exist_ok=True)
+    scenario_json = out_dir / "scenario.json"
+    scenario_json.write_text(json.dumps(scenario_dict, indent=2, sort_keys=True) + "\n")
+
+    run_id = f"{scenario.name}-{uuid.uuid4().hex[:8]}"
+    keys = RunKeys(run_id)
+    endpoint = f"tcp/127.0.0.1:{_free_port()}"
+    procs_ids = process_ids(scenario_dict)
+    inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = queue.SimpleQueue()
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        try:
+            att = sample.attachment
+            inbox.put((str(sample.key_expr), sample.payload.to_bytes(), att.to_bytes() if att is not None else None))
+        except Exception:
+            pass
+
+    def on_alive(sample: zenoh.Sample) -> None:
+        with contextlib.suppress(Exception):
+            inbox.put(("@alive" if sample.kind == zenoh.SampleKind.PUT else "@gone", str(sample.key_expr).rsplit("/", 1)[-1]))
+
+    stop = {"requested": False}
+
+    def request_stop(signum: int, _frame: object) -> None:
+        stop["requested"] = True
+
+    old = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    procs: dict[str, subprocess.Popen[bytes]] = {}
+    faults: list[Fault] = []
+    wall_start = time.monotonic()
+    progress = _Progress(options.progress, scenario.duration_s)
+    child_zenoh = zenoh_argv(mode="client", connect=[endpoint], multicast_scouting=False)
+    config = make_config(mode="router", listen=[endpoint], multicast_scouting=False)
+    journal = open(out_dir / "journal.jsonl", "w")  # noqa: SIM115
+    recorder = _Recorder(scenario_dict, keys, journal)
+    try:
+        with zenoh.open(config) as session:
+            sub = session.declare_subscriber(keys.everything, on_sample)
+            live = session.liveliness().declare_subscriber(keys.alive_all, on_alive, history=True)
+            try:
+                for pid in procs_ids:
+                    module = "traffic_gen" if pid == TRAFFIC_ID else "uav_agent"
+                    argv = [sys.executable, "-m", module, "--run", run_id, "--scenario-json", str(scenario_json)]
+                    if module == "uav_agent":
+                        argv += ["--id", pid]
+                    argv += child_zenoh + options.extra_args.get(pid, [])
+                    procs[pid] = _spawn(argv, out_dir / "logs" / f"{pid}.log")
+                started = _start(session, keys, recorder, inbox, procs, procs_ids, options, stop, faults)
+                if started:
+                    _record(session, keys, recorder, inbox, procs, procs_ids, options, stop, faults, progress, scenario)
+            finally:
+                live.undeclare()
+                sub.undeclare()
+                _reap(procs)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        recorder.flush()
+        journal.close()
+
+    # A process that exited with an error is a fault even if it said goodbye.
+    for pid, p in procs.items():
+        if p.returncode not in (0, None) and not any(f.id == pid for f in faults):
+            faults.append(Fault(_last_t(recorder, pid, scenario), pid, "died", f"exit code {p.returncode}"))
+    for f in faults:
+        recorder.record.add_fault(f)
+    wall_time_s = time.monotonic() - wall_start
+    summary = summarise(
+        scenario_dict, recorder.record, seed=scenario.seed, wall_time_s=wall_time_s,
+        sim_time_s=recorder.sim_time_s,
+    )
+    write_outputs(out_dir, scenario_dict, recorder.record, summary)
+    if options.progress:
+        print(format_table(summary))
+        print(f"results in {out_dir}")
+    if faults or stop["requested"]:
+        code = EXIT_FAULT
+    elif options.fail_on_los and summary.get("los_count", 0) > 0:
+        code = EXIT_LOS
+    else:
+        code = EXIT_OK
+    return RunResult(code, summary, out_dir)
+
+
+def _last_t(recorder: _Recorder, pid: str, scenario: Scenario) -> float:
+    return max(recorder.synced.get(pid, 0), 0) * scenario.step_s
+
+
+def _drain(recorder: _Recorder, inbox: queue.SimpleQueue[Any], timeout_s: float, on_gone: Any) -> bool:
+    try:
+        item = inbox.get(timeout=timeout_s)
+    except queue.Empty:
+        return False
+    while True:
+        if item[0] == "@gone":
+            on_gone(item[1])
+        elif item[0] != "@alive":
+            recorder.handle(*item)
+        try:
+            item = inbox.get_nowait()
+        except queue.Empty:
+            return True
+
+
+def _start(
+    session: zenoh.Session, keys: RunKeys, recorder: _Recorder, inbox: queue.SimpleQueue[Any],
+    procs: dict[str, subprocess.Popen[bytes]], procs_ids: list[str], options: RunOptions,
+    stop: dict[str, bool], faults: list[Fault],
+) -> bool:
+    """Hello until everyone heard everyone, then say start. False if that never happens."""
+    everyone = set(procs_ids) | {RUNNER_ID}
+    deadline = time.monotonic() + options.start_timeout_s
+    next_hello = 0.0
+    while not stop["requested"]:
+        now = time.monotonic()
+        if now >= next_hello:
+            session.put(keys.hello(RUNNER_ID), json.dumps(sorted(recorder.hello)).encode())
+            next_hello = now + 0.05
+        _drain(recorder, inbox, 0.02, lambda _pid: None)
+        if all(everyone - {p} <= recorder.hello.get(p, set()) for p in procs_ids):
+            session.put(
+                keys.ctl, json.dumps({"cmd": "start", "wall_t0": time.time() + 0.1}).encode(),
+                congestion_control=zenoh.CongestionControl.BLOCK,
+            )
+            return True
+        dead = [pid for pid, p in procs.items() if p.poll() is not None]
+        if dead or now > deadline:
+            for pid in dead or [p for p in procs_ids if p not in recorder.hello]:
+                code = procs[pid].poll()
+                detail = f"exit code {code} before start" if code is not None else "never said hello"
+                faults.append(Fault(0.0, pid, "died" if code is not None else "late", detail))
+            return False
+    return False
+
+
+def _record(
+    session: zenoh.Session, keys: RunKeys, recorder: _Recorder, inbox: queue.SimpleQueue[Any],
+    procs: dict[str, subprocess.Popen[bytes]], procs_ids: list[str], options: RunOptions,
+    stop: dict[str, bool], faults: list[Fault], progress: _Progress, scenario: Scenario,
+) -> None:
+    """Record until every process has sent its final record, died, or stalled."""
+    stop_sent = False
+
+    def gone(pid: str) -> None:
+        if pid in procs and pid not in recorder.final and pid not in recorder.gone:
+            recorder.gone.add(pid)
+            t_s = _last_t(recorder, pid, scenario)
+            faults.append(Fault(t_s, pid, "died", "liveliness token lost before the end of the run"))
+            session.put(keys.ctl, json.dumps({"cmd": "peer_gone", "id": pid}).encode())
+            log.warning("process %s died at t=%.1f s", pid, t_s)
+
+    last_activity = time.monotonic()
+    while True:
+        if _drain(recorder, inbox, 0.1, gone):
+            last_activity = time.monotonic()
+        progress.update(recorder.sim_time_s, recorder.conflicts, len(recorder.los_pairs))
+        for pid, p in procs.items():
+            if p.poll() is not None and pid not in recorder.final:
+                # Exited without its final record: give its last samples a moment.
+                _drain(recorder, inbox, 0.2, gone)
+                if pid not in recorder.final:
+                    gone(pid)
+        if all(pid in recorder.final or pid in recorder.gone for pid in procs_ids):
+            break
+        if stop["requested"] and not stop_sent:
+            session.put(keys.ctl, json.dumps({"cmd": "stop"}).encode())
+            stop_sent = True
+        if time.monotonic() - last_activity > options.stall_timeout_s:
+            for pid in procs_ids:
+                if pid not in recorder.final and pid not in recorder.gone:
+                    recorder.gone.add(pid)
+                    faults.append(Fault(_last_t(recorder, pid, scenario), pid, "frozen", "no progress"))
+            break
+    progress.update(recorder.sim_time_s, recorder.conflicts, len(recorder.los_pairs), final=True)
+
+
+def _reap(procs: dict[str, subprocess.Popen[bytes]]) -> None:
+    deadline = time.monotonic() + 10.0
+    for p in procs.values():
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            p.wait(timeout=max(deadline - time.monotonic(), 0.1))
+    for p in procs.values():
+        if p.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
