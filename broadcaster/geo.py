@@ -30,7 +30,6 @@ __all__ = [
 ]
 
 
-
 @dataclass(frozen=True)
 class GeoOrigin:
     """The origin of a local ENU frame.

@@ -163,7 +163,11 @@ class Node:
     def _pump(self, participant: Participant, timeout_s: float) -> bool:
         """Handle queued samples; wait at most timeout_s for the first. False if none came."""
         try:
-            key, value = self._inbox.get(timeout=max(timeout_s, 0.0)) if timeout_s > 0 else self._inbox.get_nowait()
+            key, value = (
+                self._inbox.get(timeout=max(timeout_s, 0.0))
+                if timeout_s > 0
+                else self._inbox.get_nowait()
+            )
         except queue.Empty:
             return False
         self._handle(key, value, participant)
@@ -204,7 +208,9 @@ class Node:
             for sig, handler in old_handlers.items():
                 signal.signal(sig, handler)
 
-    def _put(self, session: zenoh.Session, key: str, payload: bytes, attachment: bytes | None = None) -> None:
+    def _put(
+        self, session: zenoh.Session, key: str, payload: bytes, attachment: bytes | None = None
+    ) -> None:
         session.put(
             key,
             payload,
@@ -223,7 +229,9 @@ class Node:
                 return 0
             now = time.monotonic()
             if now > deadline:
-                log.error("%s: no start from the runner within %.0f s", s.proc_id, s.hello_timeout_s)
+                log.error(
+                    "%s: no start from the runner within %.0f s", s.proc_id, s.hello_timeout_s
+                )
                 return 1
             if now >= next_hello:
                 self._put(session, keys.hello(s.proc_id), json.dumps(sorted(self._heard)).encode())
@@ -267,7 +275,9 @@ class Node:
                 json.dumps({"t_s": t_s, "events": out.events}).encode(),
             )
         if out.truth is not None:
-            self._put(session, self.keys.truth(s.proc_id), json.dumps({"t_s": t_s, **out.truth}).encode())
+            self._put(
+                session, self.keys.truth(s.proc_id), json.dumps({"t_s": t_s, **out.truth}).encode()
+            )
         for icao, frame, meta in out.frames:
             self._put(session, self.keys.adsb(icao), frame, meta.pack())
 
@@ -291,8 +301,12 @@ class Node:
             if self._pump(participant, 0.2):
                 silent_since = time.monotonic()
             elif time.monotonic() - silent_since > self.settings.peer_timeout_s:
-                log.error("%s: peers %s silent for %.0f s; giving them up", self.settings.proc_id,
-                          waiting, self.settings.peer_timeout_s)
+                log.error(
+                    "%s: peers %s silent for %.0f s; giving them up",
+                    self.settings.proc_id,
+                    waiting,
+                    self.settings.peer_timeout_s,
+                )
                 for p in waiting:
                     self._peer_gone(p)
 

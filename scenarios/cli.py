@@ -1,12 +1,12 @@
 """`uavsim`: the one command line of the simulator.
 
-    uavsim run SCENARIO.yaml     run a scenario: processes, clock, record, score, plots
-    uavsim validate SCENARIO     check a scenario file without running it
-    uavsim list                  the scenario library
-    uavsim agent ...             one UAV agent process (what `run` starts)
-    uavsim traffic ...           the traffic generator process (what `run` starts)
-    uavsim adsb encode|decode    encode DF17 frames / decode frames with pyModeS
-    uavsim filters               the paper's section 5.1 filter comparison
+uavsim run SCENARIO.yaml     run a scenario: processes, clock, record, score, plots
+uavsim validate SCENARIO     check a scenario file without running it
+uavsim list                  the scenario library
+uavsim agent ...             one UAV agent process (what `run` starts)
+uavsim traffic ...           the traffic generator process (what `run` starts)
+uavsim adsb encode|decode    encode DF17 frames / decode frames with pyModeS
+uavsim filters               the paper's section 5.1 filter comparison
 """
 
 from __future__ import annotations
@@ -48,7 +48,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         import dataclasses
 
         scenario = dataclasses.replace(scenario, **overrides)
-    out_dir = Path(args.out) if args.out else Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out_dir = (
+        Path(args.out)
+        if args.out
+        else Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    )
     result = run_scenario(
         scenario,
         RunOptions(out_dir=out_dir, progress=not args.quiet, fail_on_los=args.fail_on_los),
@@ -118,12 +122,20 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     run.add_argument("scenario", help="a scenario YAML file, or the name of a library scenario")
-    run.add_argument("--out", metavar="DIR", help="output folder (default runs/<name>-<timestamp>/)")
+    run.add_argument(
+        "--out", metavar="DIR", help="output folder (default runs/<name>-<timestamp>/)"
+    )
     run.add_argument("--seed", type=int, help="override the scenario's seed")
-    run.add_argument("--clock", choices=("lockstep", "realtime"), help="override the scenario's clock")
-    run.add_argument("--time-scale", type=float, help="simulated seconds per wall second (realtime)")
+    run.add_argument(
+        "--clock", choices=("lockstep", "realtime"), help="override the scenario's clock"
+    )
+    run.add_argument(
+        "--time-scale", type=float, help="simulated seconds per wall second (realtime)"
+    )
     run.add_argument("--duration-s", type=float, help="override the scenario's duration")
-    run.add_argument("--fail-on-los", action="store_true", help="exit 1 if any pair lost separation")
+    run.add_argument(
+        "--fail-on-los", action="store_true", help="exit 1 if any pair lost separation"
+    )
     run.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     run.set_defaults(func=_cmd_run)
 

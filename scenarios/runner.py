@@ -159,16 +159,31 @@ class _Recorder:
             for a in msg["aircraft"]:
                 self.record.add_truth(
                     TruthSample(
-                        t_s, a["id"], a["kind"], a["x_m"], a["y_m"], a["alt_m"], a["vx_mps"],
-                        a["vy_mps"], a["vz_mps"], a["heading_deg"] % 360.0, a["speed_mps"],
+                        t_s,
+                        a["id"],
+                        a["kind"],
+                        a["x_m"],
+                        a["y_m"],
+                        a["alt_m"],
+                        a["vx_mps"],
+                        a["vy_mps"],
+                        a["vz_mps"],
+                        a["heading_deg"] % 360.0,
+                        a["speed_mps"],
                     )
                 )
                 self._check_los(t_s, a)
             for tr in msg.get("tracks", []):
                 self.record.add_track(
                     TrackSample(
-                        t_s, tr["observer"], tr["target_icao"], tr["x_m"], tr["y_m"], tr["alt_m"],
-                        tr["vx_mps"], tr["vy_mps"],
+                        t_s,
+                        tr["observer"],
+                        tr["target_icao"],
+                        tr["x_m"],
+                        tr["y_m"],
+                        tr["alt_m"],
+                        tr["vx_mps"],
+                        tr["vy_mps"],
                     )
                 )
             self._journal("truth", msg)
@@ -181,8 +196,12 @@ class _Recorder:
                 if "delivered" in adsb:
                     self.record.add_adsb_stats(
                         AdsbStats(
-                            record["id"], adsb["sent"], adsb["delivered"], adsb["lost"],
-                            adsb["decoded"], dict(adsb.get("rejected", {})),
+                            record["id"],
+                            adsb["sent"],
+                            adsb["delivered"],
+                            adsb["lost"],
+                            adsb["decoded"],
+                            dict(adsb.get("rejected", {})),
                         )
                     )
                 self._journal("final", {"id": name, "record": record})
@@ -206,7 +225,10 @@ class _Recorder:
         for other, (t_o, x, y, alt, kind) in self._latest.items():
             if other == me or t_o != t_s or (kind == "intruder" and a["kind"] == "intruder"):
                 continue
-            if math.hypot(x - a["x_m"], y - a["y_m"]) < self.radius_m and abs(alt - a["alt_m"]) < self.vertical_m:
+            if (
+                math.hypot(x - a["x_m"], y - a["y_m"]) < self.radius_m
+                and abs(alt - a["alt_m"]) < self.vertical_m
+            ):
                 pair = (min(me, other), max(me, other))
                 self.los_pairs.add(pair)
 
@@ -214,13 +236,14 @@ class _Recorder:
         self.journal.flush()
 
 
-def _spawn(
-    argv: list[str], log_path: Path
-) -> subprocess.Popen[bytes]:
+def _spawn(argv: list[str], log_path: Path) -> subprocess.Popen[bytes]:
     log_file = open(log_path, "wb")  # noqa: SIM115 - owned by the child for its lifetime
     try:
         return subprocess.Popen(
-            argv, stdout=log_file, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+            argv,
+            stdout=log_file,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
             start_new_session=True,
         )
     finally:
@@ -240,18 +263,31 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     keys = RunKeys(run_id)
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
     procs_ids = process_ids(scenario_dict)
-    inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = queue.SimpleQueue()
+    inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = (
+        queue.SimpleQueue()
+    )
 
     def on_sample(sample: zenoh.Sample) -> None:
         try:
             att = sample.attachment
-            inbox.put((str(sample.key_expr), sample.payload.to_bytes(), att.to_bytes() if att is not None else None))
+            inbox.put(
+                (
+                    str(sample.key_expr),
+                    sample.payload.to_bytes(),
+                    att.to_bytes() if att is not None else None,
+                )
+            )
         except Exception:
             pass
 
     def on_alive(sample: zenoh.Sample) -> None:
         with contextlib.suppress(Exception):
-            inbox.put(("@alive" if sample.kind == zenoh.SampleKind.PUT else "@gone", str(sample.key_expr).rsplit("/", 1)[-1]))
+            inbox.put(
+                (
+                    "@alive" if sample.kind == zenoh.SampleKind.PUT else "@gone",
+                    str(sample.key_expr).rsplit("/", 1)[-1],
+                )
+            )
 
     stop = {"requested": False}
 
@@ -274,14 +310,36 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
             try:
                 for pid in procs_ids:
                     module = "traffic_gen" if pid == TRAFFIC_ID else "uav_agent"
-                    argv = [sys.executable, "-m", module, "--run", run_id, "--scenario-json", str(scenario_json)]
+                    argv = [
+                        sys.executable,
+                        "-m",
+                        module,
+                        "--run",
+                        run_id,
+                        "--scenario-json",
+                        str(scenario_json),
+                    ]
                     if module == "uav_agent":
                         argv += ["--id", pid]
                     argv += child_zenoh + options.extra_args.get(pid, [])
                     procs[pid] = _spawn(argv, out_dir / "logs" / f"{pid}.log")
-                started = _start(session, keys, recorder, inbox, procs, procs_ids, options, stop, faults)
+                started = _start(
+                    session, keys, recorder, inbox, procs, procs_ids, options, stop, faults
+                )
                 if started:
-                    _record(session, keys, recorder, inbox, procs, procs_ids, options, stop, faults, progress, scenario)
+                    _record(
+                        session,
+                        keys,
+                        recorder,
+                        inbox,
+                        procs,
+                        procs_ids,
+                        options,
+                        stop,
+                        faults,
+                        progress,
+                        scenario,
+                    )
             finally:
                 live.undeclare()
                 sub.undeclare()
@@ -295,12 +353,17 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     # A process that exited with an error is a fault even if it said goodbye.
     for pid, p in procs.items():
         if p.returncode not in (0, None) and not any(f.id == pid for f in faults):
-            faults.append(Fault(_last_t(recorder, pid, scenario), pid, "died", f"exit code {p.returncode}"))
+            faults.append(
+                Fault(_last_t(recorder, pid, scenario), pid, "died", f"exit code {p.returncode}")
+            )
     for f in faults:
         recorder.record.add_fault(f)
     wall_time_s = time.monotonic() - wall_start
     summary = summarise(
-        scenario_dict, recorder.record, seed=scenario.seed, wall_time_s=wall_time_s,
+        scenario_dict,
+        recorder.record,
+        seed=scenario.seed,
+        wall_time_s=wall_time_s,
         sim_time_s=recorder.sim_time_s,
     )
     write_outputs(out_dir, scenario_dict, recorder.record, summary)
@@ -320,7 +383,9 @@ def _last_t(recorder: _Recorder, pid: str, scenario: Scenario) -> float:
     return max(recorder.synced.get(pid, 0), 0) * scenario.step_s
 
 
-def _drain(recorder: _Recorder, inbox: queue.SimpleQueue[Any], timeout_s: float, on_gone: Any) -> bool:
+def _drain(
+    recorder: _Recorder, inbox: queue.SimpleQueue[Any], timeout_s: float, on_gone: Any
+) -> bool:
     try:
         item = inbox.get(timeout=timeout_s)
     except queue.Empty:
@@ -337,9 +402,15 @@ def _drain(recorder: _Recorder, inbox: queue.SimpleQueue[Any], timeout_s: float,
 
 
 def _start(
-    session: zenoh.Session, keys: RunKeys, recorder: _Recorder, inbox: queue.SimpleQueue[Any],
-    procs: dict[str, subprocess.Popen[bytes]], procs_ids: list[str], options: RunOptions,
-    stop: dict[str, bool], faults: list[Fault],
+    session: zenoh.Session,
+    keys: RunKeys,
+    recorder: _Recorder,
+    inbox: queue.SimpleQueue[Any],
+    procs: dict[str, subprocess.Popen[bytes]],
+    procs_ids: list[str],
+    options: RunOptions,
+    stop: dict[str, bool],
+    faults: list[Fault],
 ) -> bool:
     """Hello until everyone heard everyone, then say start. False if that never happens."""
     everyone = set(procs_ids) | {RUNNER_ID}
@@ -353,7 +424,8 @@ def _start(
         _drain(recorder, inbox, 0.02, lambda _pid: None)
         if all(everyone - {p} <= recorder.hello.get(p, set()) for p in procs_ids):
             session.put(
-                keys.ctl, json.dumps({"cmd": "start", "wall_t0": time.time() + 0.1}).encode(),
+                keys.ctl,
+                json.dumps({"cmd": "start", "wall_t0": time.time() + 0.1}).encode(),
                 congestion_control=zenoh.CongestionControl.BLOCK,
             )
             return True
@@ -361,16 +433,26 @@ def _start(
         if dead or now > deadline:
             for pid in dead or [p for p in procs_ids if p not in recorder.hello]:
                 code = procs[pid].poll()
-                detail = f"exit code {code} before start" if code is not None else "never said hello"
+                detail = (
+                    f"exit code {code} before start" if code is not None else "never said hello"
+                )
                 faults.append(Fault(0.0, pid, "died" if code is not None else "late", detail))
             return False
     return False
 
 
 def _record(
-    session: zenoh.Session, keys: RunKeys, recorder: _Recorder, inbox: queue.SimpleQueue[Any],
-    procs: dict[str, subprocess.Popen[bytes]], procs_ids: list[str], options: RunOptions,
-    stop: dict[str, bool], faults: list[Fault], progress: _Progress, scenario: Scenario,
+    session: zenoh.Session,
+    keys: RunKeys,
+    recorder: _Recorder,
+    inbox: queue.SimpleQueue[Any],
+    procs: dict[str, subprocess.Popen[bytes]],
+    procs_ids: list[str],
+    options: RunOptions,
+    stop: dict[str, bool],
+    faults: list[Fault],
+    progress: _Progress,
+    scenario: Scenario,
 ) -> None:
     """Record until every process has sent its final record, died, or stalled."""
     stop_sent = False
@@ -379,7 +461,9 @@ def _record(
         if pid in procs and pid not in recorder.final and pid not in recorder.gone:
             recorder.gone.add(pid)
             t_s = _last_t(recorder, pid, scenario)
-            faults.append(Fault(t_s, pid, "died", "liveliness token lost before the end of the run"))
+            faults.append(
+                Fault(t_s, pid, "died", "liveliness token lost before the end of the run")
+            )
             session.put(keys.ctl, json.dumps({"cmd": "peer_gone", "id": pid}).encode())
             log.warning("process %s died at t=%.1f s", pid, t_s)
 
@@ -403,7 +487,9 @@ def _record(
             for pid in procs_ids:
                 if pid not in recorder.final and pid not in recorder.gone:
                     recorder.gone.add(pid)
-                    faults.append(Fault(_last_t(recorder, pid, scenario), pid, "frozen", "no progress"))
+                    faults.append(
+                        Fault(_last_t(recorder, pid, scenario), pid, "frozen", "no progress")
+                    )
             break
     progress.update(recorder.sim_time_s, recorder.conflicts, len(recorder.los_pairs), final=True)
 

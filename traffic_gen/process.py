@@ -27,7 +27,9 @@ def traffic_core_from_scenario(scenario: dict[str, Any]) -> TrafficCore:
     adsb = scenario["adsb"]
     return TrafficCore(
         [script_from_dict(d) for d in scenario.get("intruders", [])],
-        origin=GeoOrigin(float(origin["lat_deg"]), float(origin["lon_deg"]), float(origin["alt_m"])),
+        origin=GeoOrigin(
+            float(origin["lat_deg"]), float(origin["lon_deg"]), float(origin["alt_m"])
+        ),
         step_s=float(scenario["step_s"]),
         channel=ChannelModel(
             loss=float(adsb["loss"]),
@@ -65,7 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Fly a scenario's scripted intruders and broadcast their ADS-B; they never avoid.",
     )
     parser.add_argument("--run", required=True, help="run id: the Zenoh key prefix of this run")
-    parser.add_argument("--scenario-json", required=True, type=Path, help="the resolved scenario as JSON")
+    parser.add_argument(
+        "--scenario-json", required=True, type=Path, help="the resolved scenario as JSON"
+    )
     parser.add_argument("--log-level", default="WARNING")
     add_zenoh_args(parser)
     return parser
@@ -73,7 +77,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s traffic %(name)s %(levelname)s %(message)s")
+    logging.basicConfig(
+        level=args.log_level.upper(),
+        format="%(asctime)s traffic %(name)s %(levelname)s %(message)s",
+    )
     try:
         scenario = json.loads(args.scenario_json.read_text())
         core = traffic_core_from_scenario(scenario)

@@ -97,7 +97,9 @@ class IntruderState:
             self._change += 1
         if self._waypoint < len(s.waypoints_m):
             wx, wy = s.waypoints_m[self._waypoint]
-            if math.hypot(wx - self.x_m, wy - self.y_m) <= max(_WAYPOINT_CAPTURE_M, self.speed_mps * dt_s):
+            if math.hypot(wx - self.x_m, wy - self.y_m) <= max(
+                _WAYPOINT_CAPTURE_M, self.speed_mps * dt_s
+            ):
                 self._waypoint += 1
         if self._waypoint < len(s.waypoints_m):
             wx, wy = s.waypoints_m[self._waypoint]

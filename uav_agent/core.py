@@ -123,7 +123,9 @@ class AgentCore:
         )
 
     # ------------------------------------------------------------------ input
-    def hear(self, frame: bytes, sender_icao: int, seq: int, t_sent_s: float, step_sent: int) -> None:
+    def hear(
+        self, frame: bytes, sender_icao: int, seq: int, t_sent_s: float, step_sent: int
+    ) -> None:
         """A frame from the air (any order, any time); the channel model decides its fate."""
         arrival = self.config.channel.arrival_s(sender_icao, self.config.icao, seq, t_sent_s)
         if arrival is None:
@@ -199,7 +201,11 @@ class AgentCore:
             frames = self._transmit(t_s)
             vx, vy = decision.v_cmd_mps
             self.state = step_toward(
-                state, math.hypot(vx, vy), heading_of(vx, vy), self.config.step_s, self.config.limits
+                state,
+                math.hypot(vx, vy),
+                heading_of(vx, vy),
+                self.config.step_s,
+                self.config.limits,
             )
             gx, gy = self.config.goal_m
             if math.hypot(self.state.x_m - gx, self.state.y_m - gy) <= self._arrival_radius_m:
@@ -296,7 +302,9 @@ class AgentCore:
                 state.vy_mps,
                 state.vz_mps,
             )
-            frame = encode_frame(due.kind, self.config.icao, self.config.callsign, tx, self.config.origin)
+            frame = encode_frame(
+                due.kind, self.config.icao, self.config.callsign, tx, self.config.origin
+            )
             frames.append(OutFrame(frame, due.t_s, self._seq))
             self._seq += 1
             self.sent += 1

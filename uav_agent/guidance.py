@@ -11,11 +11,14 @@ resolution advisory, fixed in space). The rules:
   `resolving`.
 - In `resolving`, the advisory velocity is re-tested every tick with radius R;
   a new or changed conflict re-resolves from the current command.
-- Hysteresis: the UAV returns to `direct` only when the direct-to-goal
-  velocity is free of every cone enlarged by the margin (R * margin, a wider
-  test than the one that triggers), and after the advisory has been held at
-  least `hold_s`. The band between R and R * margin keeps the UAV from
-  flipping between the advisory and the direct course on tracking noise.
+- Hysteresis: the UAV returns to `direct` only when every intruder it
+  resolved against is past its closest approach (the paper: hold the
+  resolution until the conflict is over, then fly direct to the goal), the
+  direct-to-goal velocity is free of every cone enlarged by the margin
+  (R * margin, a wider test than the one that triggers), and the advisory has
+  been held at least `hold_s`. Without the first rule two cooperating UAVs
+  both resume as soon as each one's own manoeuvre makes the direct course
+  look clear, and so re-create the conflict a second later.
 
 Why margin 1.1 by default: the minimal manoeuvre leaves exactly R at the
 closest approach, so any tracking error or the few seconds the airframe needs
@@ -29,14 +32,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from uav_agent.resolution import Advisory, resolve
 from uav_agent.vo import detect, vertical_conflict
 
-__all__ = ["Guidance", "GuidanceConfig", "Intruder", "Decision"]
+__all__ = ["Decision", "Guidance", "GuidanceConfig", "Intruder"]
+
+RIGHT_TURN_ALLOWANCE = 1.5
 
 
 @dataclass(frozen=True)
@@ -118,6 +123,11 @@ class Guidance:
             )
             if conflict is None:
                 continue
+            if conflict.los:
+                rel_p = np.asarray(intruder.p_m, dtype=float) - p_own
+                rel_v = np.asarray(intruder.v_mps, dtype=float) - v_own
+                if float(rel_p @ rel_v) >= 0.0:
+                    continue  # inside the radius but already opening: flying on is the cure
             t_in = max(conflict.t_in_s, 0.0)
             t_out = max(conflict.t_cpa_s + (conflict.t_cpa_s - t_in), t_in)
             if not vertical_conflict(
@@ -129,7 +139,9 @@ class Guidance:
                 t_window_s=(t_in, t_out),
             ):
                 continue
-            found.append(ConflictInfo(intruder.icao, conflict.t_cpa_s, conflict.miss_m, conflict.los))
+            found.append(
+                ConflictInfo(intruder.icao, conflict.t_cpa_s, conflict.miss_m, conflict.los)
+            )
         return found
 
     def decide(
@@ -164,18 +176,32 @@ class Guidance:
         )
         if conflicts:
             return self._resolve(t_s, p_own_m, self._v_cmd_mps, conflicts, intruders)
-        if t_s - self._since_s >= cfg.hold_s and not self.conflicts(
-            p_own_m,
-            v_direct,
-            alt_own_m,
-            vz_own_mps,
-            intruders,
-            radius_m=cfg.radius_m * cfg.margin,
+        if (
+            t_s - self._since_s >= cfg.hold_s
+            and self._passed(p_own_m, intruders)
+            and not self.conflicts(
+                p_own_m,
+                v_direct,
+                alt_own_m,
+                vz_own_mps,
+                intruders,
+                radius_m=cfg.radius_m * cfg.margin,
+            )
         ):
             self.mode = "direct"
             self._resolved_for = frozenset()
             return Decision(v_direct, "direct", (), resumed=True)
         return Decision(self._v_cmd_mps, "resolving", ())
+
+    def _passed(self, p_own_m: tuple[float, float], intruders: Sequence[Intruder]) -> bool:
+        """Every intruder this resolution was for is gone or past its closest approach."""
+        for i in intruders:
+            if i.icao in self._resolved_for:
+                rel_p = (i.p_m[0] - p_own_m[0], i.p_m[1] - p_own_m[1])
+                rel_v = (i.v_mps[0] - self._v_cmd_mps[0], i.v_mps[1] - self._v_cmd_mps[1])
+                if rel_p[0] * rel_v[0] + rel_p[1] * rel_v[1] < 0.0:
+                    return False
+        return True
 
     def _resolve(
         self,
@@ -187,13 +213,22 @@ class Guidance:
     ) -> Decision:
         cfg = self.config
         in_conflict = {c.icao for c in conflicts}
-        # Every intruder constrains (not only those in conflict now), so that the
-        # advisory does not steer into another cone; resolve() itself ignores
-        # intruders whose cones the candidate velocities do not enter.
+        # The look-ahead decides *when* to act, not how far: cones truncated at the
+        # look-ahead would accept a manoeuvre that merely pushes the entry time past
+        # it (a few tenths of a m/s of slowing), to be redone next tick. So resolve
+        # against the whole cones of every intruder that could come within reach
+        # during the look-ahead.
+        speed_bound = math.hypot(*v_from_mps) + cfg.dv_max_mps
+        relevant = [
+            i
+            for i in intruders
+            if math.hypot(i.p_m[0] - p_own_m[0], i.p_m[1] - p_own_m[1])
+            < cfg.radius_m * cfg.margin + (speed_bound + math.hypot(*i.v_mps)) * cfg.lookahead_s
+        ]
         advisory = resolve(
             np.asarray(p_own_m, dtype=float),
             np.asarray(v_from_mps, dtype=float),
-            [(np.asarray(i.p_m, dtype=float), np.asarray(i.v_mps, dtype=float)) for i in intruders],
+            [(np.asarray(i.p_m, dtype=float), np.asarray(i.v_mps, dtype=float)) for i in relevant],
             radius_m=cfg.radius_m,
             dv_max_mps=cfg.dv_max_mps,
             dheading_max_rad=cfg.dheading_max_rad,
@@ -201,16 +236,60 @@ class Guidance:
             k2=cfg.k2,
             cost=cfg.cost,
             margin=cfg.margin,
-            lookahead_s=cfg.lookahead_s,
+            lookahead_s=math.inf,
             priority=cfg.priority,
         )
+        if advisory.strategy == "heading" and advisory.dheading_rad < 0.0:
+            advisory = self._prefer_right(p_own_m, v_from_mps, advisory, relevant)
         if advisory.strategy == "none":
             # Conflict at R but not at R * margin cannot happen for the same
             # velocity; keep flying what we fly.
             return Decision(v_from_mps, self.mode, tuple(conflicts))
         v_new = (float(advisory.v_new_mps[0]), float(advisory.v_new_mps[1]))
+        self._resolved_for = (
+            self._resolved_for | in_conflict if self.mode == "resolving" else frozenset(in_conflict)
+        )
         self.mode = "resolving"
         self._v_cmd_mps = v_new
         self._since_s = t_s
-        self._resolved_for = frozenset(in_conflict)
         return Decision(v_new, "resolving", tuple(conflicts), advisory=advisory)
+
+    def _prefer_right(
+        self,
+        p_own_m: tuple[float, float],
+        v_from_mps: tuple[float, float],
+        advisory: Advisory,
+        intruders: Sequence[Intruder],
+    ) -> Advisory:
+        """The rules of the air: turn right unless the left turn is much smaller.
+
+        In a near head-on both UAVs find a left and a right turn of almost the same
+        size; tracking noise decides which is smaller, and if one picks left and
+        the other right they turn toward the same side and stay in conflict. A
+        right turn up to `RIGHT_TURN_ALLOWANCE` times the left one (plus 2 deg)
+        is taken instead, when it clears every cone.
+        """
+        cfg = self.config
+        speed = math.hypot(*v_from_mps)
+        heading = math.atan2(v_from_mps[0], v_from_mps[1])
+        left = abs(float(advisory.dheading_rad))
+        limit = min(RIGHT_TURN_ALLOWANCE * left + math.radians(2.0), cfg.dheading_max_rad)
+        p_own = np.asarray(p_own_m, dtype=float)
+        radius = cfg.radius_m * cfg.margin
+        for dh in np.linspace(0.0, limit, 721)[1:]:
+            v = np.array([speed * math.sin(heading + dh), speed * math.cos(heading + dh)])
+            if all(
+                detect(
+                    p_own,
+                    v,
+                    np.asarray(i.p_m, dtype=float),
+                    np.asarray(i.v_mps, dtype=float),
+                    radius_m=radius,
+                )
+                is None
+                for i in intruders
+            ):
+                tan_ratio = 1.0 if cfg.cost == "paper" else 1.0 / math.tan(cfg.dheading_max_rad)
+                cost = cfg.k2 * math.tan(dh) * tan_ratio
+                return replace(advisory, dheading_rad=float(dh), v_new_mps=v, cost=cost)
+        return advisory

@@ -48,7 +48,9 @@ def agent_config_from_scenario(scenario: dict[str, Any], uav_id: str) -> AgentCo
         heading_rad=math.radians(float(uav["heading_deg"])),
         speed_mps=float(uav["speed_mps"]),
         goal_m=(float(uav["goal_m"][0]), float(uav["goal_m"][1])),
-        origin=GeoOrigin(float(origin["lat_deg"]), float(origin["lon_deg"]), float(origin["alt_m"])),
+        origin=GeoOrigin(
+            float(origin["lat_deg"]), float(origin["lon_deg"]), float(origin["alt_m"])
+        ),
         step_s=float(scenario["step_s"]),
         guidance=GuidanceConfig(
             radius_m=float(sep["horizontal_m"]),
@@ -132,7 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     logging.basicConfig(
-        level=args.log_level.upper(), format=f"%(asctime)s {args.id} %(name)s %(levelname)s %(message)s"
+        level=args.log_level.upper(),
+        format=f"%(asctime)s {args.id} %(name)s %(levelname)s %(message)s",
     )
     try:
         scenario = json.loads(args.scenario_json.read_text())

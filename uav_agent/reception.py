@@ -225,7 +225,9 @@ class Receiver:
         aircraft.last_t_s = t_s
         self.stats.decoded["velocity"] += 1
         return (
-            VelocityReport(icao, t_s, gs_mps * math.sin(trk_rad), gs_mps * math.cos(trk_rad), vz_mps),
+            VelocityReport(
+                icao, t_s, gs_mps * math.sin(trk_rad), gs_mps * math.cos(trk_rad), vz_mps
+            ),
             "",
         )
 
