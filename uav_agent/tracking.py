@@ -43,8 +43,8 @@ Track life cycle:
 * Gating: before an update the squared Mahalanobis distance ``y^T S^-1 y`` of the
   innovation ``y`` against the predicted measurement covariance ``S`` is compared with
   the chi-square quantile for 3 degrees of freedom (``gate_probability`` 0.999 ->
-  16.27). A rejected measurement leaves the filter untouched (it is only predicted
-  for the test) and is counted. After ``max_consecutive_rejections`` (default 3)
+  16.27). A rejected measurement leaves the filter as it was (the prediction made
+  for the test is undone) and is counted. After ``max_consecutive_rejections`` (default 3)
   rejections of the same kind in a row the track re-initialises from the newest
   one instead of locking itself out: a position fix restarts the track at that fix
   (velocity mean kept, velocity and turn-rate covariance reset to the initial
@@ -100,6 +100,7 @@ from uav_agent.motion import (
 )
 
 __all__ = [
+    "COUNTER_KEYS",
     "FILTER_NAMES",
     "UKF_ALPHA",
     "UKF_BETA",
@@ -535,6 +536,7 @@ class Track:
         config: noise and gating parameters; defaults to ``TrackingConfig()``.
         R: position noise (3, 3) of this fix, m^2; defaults to ``config.position_R``.
         velocity_hint: a velocity decoded before the first fix (``t_s`` <= the fix's).
+        label: who this track is, for log messages (the Tracker passes owner and ICAO).
 
     Raises:
         ValueError: unknown ``filter_name`` (the message names the allowed names),
@@ -550,6 +552,7 @@ class Track:
         config: TrackingConfig | None = None,
         R: ArrayLike | None = None,
         velocity_hint: VelocityFix | None = None,
+        label: str = "",
     ) -> None:
         _check_filter_name(filter_name)
         self.config = config if config is not None else TrackingConfig()
@@ -575,7 +578,8 @@ class Track:
         self._t_s = float(t_s)
         self._last_data_t_s = float(t_s)
         self._consecutive_rejections = {Kind.POSITION: 0, Kind.VELOCITY: 0}
-        self.counts: dict[str, int] = dict.fromkeys(COUNTER_KEYS, 0)
+        self.label = label
+        self.counts: dict[str, int] = dict.fromkeys(COUNTER_KEYS[:-1], 0)  # per measurement
         self.last_outcome = Outcome.CREATED
         self.last_mahalanobis2 = 0.0
         self._restart(z, R_z, v_mean, v_P)
@@ -615,9 +619,12 @@ class Track:
     def predict_at(self, t_s: float) -> TrackEstimate:
         """Return the estimate at ``t_s`` without changing the filter.
 
-        A time before :attr:`t_s` is extrapolated backwards along the motion model (the
-        covariance is still inflated by the process noise over ``|dt|``).
+        At :attr:`t_s` itself this is the filter's state. A time before :attr:`t_s` is
+        extrapolated backwards along the motion model (the covariance is still
+        inflated by the process noise over ``|dt|``).
         """
+        if t_s == self._t_s:
+            return self._estimate(t_s, self._filter.x, self._filter.P)
         x, P = self._filter.peek(t_s - self._t_s)
         return self._estimate(t_s, x, P)
 
@@ -654,36 +661,43 @@ class Track:
     def _update(self, kind: Kind, t_s: float, z: FloatArray, R: FloatArray) -> bool:
         if not _is_finite(t_s, z, R):
             self._record(kind, Outcome.REJECTED_INVALID)
-            logger.debug("%s rejected: non-finite input t_s=%r z=%r", kind, t_s, z)
+            logger.debug("%s: %s rejected, non-finite t_s=%r z=%r", self.label, kind, t_s, z)
             return False
         if t_s < self._t_s:
             self._record(kind, Outcome.REJECTED_OUT_OF_ORDER)
             logger.debug(
-                "%s rejected: t_s=%.3f is older than the track (%.3f)", kind, t_s, self._t_s
+                "%s: %s rejected, t_s=%.3f is older than the track (%.3f)",
+                self.label,
+                kind,
+                t_s,
+                self._t_s,
             )
             return False
-        dt_s = t_s - self._t_s
-        x_prior, P_prior = self._filter.peek(dt_s)
-        y = z - x_prior[self._filter.state_index[kind]]
-        S = P_prior[self._filter.block_index[kind]] + R
+        f = self._filter
+        before = (f.x.copy(), f.P.copy())
+        f.predict(t_s - self._t_s)
+        x_prior, P_prior = f.x, f.P
+        y = z - x_prior[f.state_index[kind]]
+        S = P_prior[f.block_index[kind]] + R
         d2 = float(y @ np.linalg.solve(S, y))
         self.last_mahalanobis2 = d2
         if d2 > self._gate_threshold:
             self._consecutive_rejections[kind] += 1
             if self._consecutive_rejections[kind] >= self.config.max_consecutive_rejections:
-                self._reinitialise(kind, t_s, z, R, x_prior)
+                self._reinitialise(kind, t_s, z, R)
                 return True
+            f.set_state(*before)  # a rejected measurement leaves the track as it was
             self._record(kind, Outcome.REJECTED_GATE)
             logger.debug(
-                "%s rejected by the gate at t_s=%.3f: d2=%.1f > %.1f",
+                "%s: %s rejected by the gate at t_s=%.3f: d2=%.1f > %.1f",
+                self.label,
                 kind,
                 t_s,
                 d2,
                 self._gate_threshold,
             )
             return False
-        self._filter.predict(dt_s)
-        self._filter.update(z, R, kind)
+        f.update(z, R, kind)
         self._t_s = float(t_s)
         self._last_data_t_s = float(t_s)
         self._consecutive_rejections[kind] = 0
@@ -704,15 +718,13 @@ class Track:
             P[f.omega_index, f.omega_index] = self.config.initial_turn_rate_sigma_radps**2
         f.set_state(x, P)
 
-    def _reinitialise(
-        self, kind: Kind, t_s: float, z: FloatArray, R: FloatArray, x_prior: FloatArray
-    ) -> None:
+    def _reinitialise(self, kind: Kind, t_s: float, z: FloatArray, R: FloatArray) -> None:
+        """Restart from the measurement ``z``; the filter is already predicted to ``t_s``."""
         f = self._filter
         if kind is Kind.POSITION:
-            v_mean = x_prior[list(f.velocity_index)]
+            v_mean = f.x[f.state_index[Kind.VELOCITY]]
             self._restart(z, R, v_mean, self.config.initial_velocity_P)
         else:
-            f.predict(t_s - self._t_s)
             x, P = f.x.copy(), f.P.copy()
             reset = list(f.velocity_index) + ([] if f.omega_index is None else [f.omega_index])
             P[reset, :] = 0.0
@@ -724,7 +736,8 @@ class Track:
                 P[f.omega_index, f.omega_index] = self.config.initial_turn_rate_sigma_radps**2
             f.set_state(x, P)
         logger.info(
-            "track re-initialised from a %s fix at t_s=%.3f after %d rejections in a row",
+            "%s: track re-initialised from a %s fix at t_s=%.3f after %d rejections in a row",
+            self.label,
             kind,
             t_s,
             self._consecutive_rejections[kind],
@@ -851,8 +864,6 @@ class Tracker:
         if track is not None:
             used = track.update_position(t_s, p_m, R)
             self._count(Kind.POSITION, track.last_outcome)
-            if track.last_outcome is Outcome.REINITIALISED:
-                logger.info("%s: track %06X re-initialised from a position fix", self._owner, icao)
             return used
         z = _vector3("p_m", p_m)
         if not _is_finite(t_s, z) or (R is not None and not _is_finite(R)):
@@ -869,6 +880,7 @@ class Tracker:
             config=self._config,
             R=R,
             velocity_hint=early_hint,
+            label=f"{self._owner} {icao:06X}".strip(),
         )
         self._tracks[icao] = track
         self._count(Kind.POSITION, Outcome.CREATED)
@@ -890,8 +902,6 @@ class Tracker:
         if track is not None:
             used = track.update_velocity(t_s, v_mps, R)
             self._count(Kind.VELOCITY, track.last_outcome)
-            if track.last_outcome is Outcome.REINITIALISED:
-                logger.info("%s: track %06X re-initialised from a velocity fix", self._owner, icao)
             return used
         v = _vector3("v_mps", v_mps)
         R_v = None if R is None else _covariance3("R", R, self._config.velocity_R)
