@@ -621,7 +621,11 @@ class Track:
 
         At :attr:`t_s` itself this is the filter's state. A time before :attr:`t_s` is
         extrapolated backwards along the motion model (the covariance is still
-        inflated by the process noise over ``|dt|``).
+        inflated by the process noise over ``|dt|``). For the UKF the result is the
+        unscented mean over the possible turn rates: over long coasts it lies inside
+        the arc and below the speed of any one turn (about 19 m off after 20 s of a
+        3 deg/s, 60 m/s turn with the default noise); the EKF and KF move the mean
+        state along the model.
         """
         if t_s == self._t_s:
             return self._estimate(t_s, self._filter.x, self._filter.P)
