@@ -1,0 +1,749 @@
+"""Conflict resolution by speed, heading or compound change (Tong et al. 2023, sec. 3.2 and 4).
+
+Everything happens in own-velocity space (x east, y north, m/s). With the conventions of
+:mod:`uav_agent.vo`, intruder i forbids the open set
+
+    VO_i = { w : the relative velocity w - v_int_i is in conflict per vo.detect }
+
+which is the collision cone with apex ``v_int_i``, axis along ``D_i = p_int_i - p_own`` and
+half-angle ``beta_i = asin(R / d_i)``; its two edges are the rays
+``v_int_i + t * rot(D_i/d_i, +-beta_i)``, t >= 0. With a finite look-ahead T the cone is
+truncated exactly as ``detect`` truncates it (entry time t_in < T): the part near the apex
+is cut off by the circle of radius R/T centred on ``v_int_i + D_i/T`` (the set stays
+convex). An intruder already closer than R (loss of separation) forbids every velocity that
+still closes on it, the open half-plane ``D_i . (w - v_int_i) > 0``: a resolution cannot
+undo a loss of separation, it can only stop the range from shrinking.
+
+R here is the resolution radius ``radius_m * margin``. Every intruder passed in
+constrains the new velocity (the union of all cones is avoided, so a manoeuvre never
+steers into a new conflict); the ones in conflict now are listed in
+``Advisory.conflict_indices`` and resolution is needed only if at least one of them is.
+
+The manoeuvre is ``w = (s + dv) * u(h + dheading)`` with ``u(h) = (sin h, cos h)``, s and h
+the current ground speed and track (clockwise from north, so a positive dheading is a right
+turn), inside the box ``|dv| <= dv_max``, ``s + dv >= 0``, ``|dheading| <= dheading_max``.
+
+* speed: along the current track (the ray ``sigma * u(h)``), the smallest ``|dv|``;
+* heading: on the circle ``|w| = s``, the smallest ``|dheading|``; both turn directions are
+  considered (the paper's eq. 29 allows only ``dheading >= 0``, its sec. 5 uses
+  ``[-pi/4, pi/4]``);
+* compound: the smallest cost ``k1 |dv| + k2 tan|dheading|`` (``cost="paper"``, eq. 32,
+  which adds m/s to a tangent) or ``k1 |dv| / dv_max + k2 tan|dheading| / tan(dheading_max)``
+  (``cost="normalised"``) over the whole box. It may come out as a pure speed or heading
+  change, it is still reported as "compound".
+
+The paper derives these from sine-rule triangles (eqs. 22-27, 30-31), which carry typos
+(eq. 26 has a stray -alpha, eq. 31 a misplaced bracket, eq. 20 holds only with theta from
+the -X axis). This module solves them exactly with vectors instead. The feasible set is
+closed and the costs grow with ``|dv|`` and ``|dheading|``, so an optimum lies on the
+boundary of the union of the obstacles: on a cone edge (a ray), on a truncation arc (a
+circle) or on a half-plane line. Every candidate is therefore one of
+
+* an intersection of two of these curves with each other, with the box (circles
+  ``|w| = s + dv_max``, ``|w| = s - dv_max``, rays at ``h +- dheading_max``) or with the
+  lines where the cost has a kink (the current track ray ``dheading = 0``, the circle
+  ``|w| = s``, ``dv = 0``), all in closed form; the speed and heading strategies need only
+  the last two kinds;
+* the minimum of the cost along a piece of a curve between two such points (compound only),
+  bracketed on a 13-point grid that is zoomed in 11 times (to ~1e-9 of the piece);
+* a box point ``(+-dv_max, 0)``, ``(0, +-dheading_max)``.
+
+Each candidate is mapped to (dv, dheading), clipped into the box, rebuilt as
+``(s + dv) u(h + dheading)`` and kept only if the cone test of :mod:`uav_agent.vo` (same
+radius, same look-ahead) finds no conflict with any intruder. To make that check robust the
+curves are built for a radius larger by a relative 1e-9 (half-planes shifted by 1e-9 of the
+speed scale): the result lies a hair outside the true boundary, and ``vo.detect`` on the
+resolved velocity returns None (except for intruders already in loss of separation, whose
+range then no longer decreases). Ties go to the right turn, then to the faster solution.
+
+Priority: the first strategy in ``priority`` that has a solution wins (the paper's order,
+sec. 4, is speed, heading, compound). If none has, the advisory is "infeasible" and carries
+the velocity of the box that maximises the smallest predicted range to any intruder within
+the look-ahead (straight flight; a 15 x 15 grid of the box refined by pattern search), ties
+going to the lower cost. The search covers the manoeuvres the priority allows: the whole
+box if it holds "compound", else only the speed line and/or the heading arc.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from uav_agent import vo
+
+__all__ = ["COSTS", "STRATEGIES", "Advisory", "resolve"]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+STRATEGIES = ("speed", "heading", "compound")
+COSTS = ("paper", "normalised")
+
+_HAIR = 1e-9  # relative inflation of the obstacles, see the module docstring
+_BOUND, _BOX, _KRAY, _KCIRC = 0, 1, 2, 3  # curve roles: obstacle, box, dh = 0 ray, dv = 0 circle
+
+
+@dataclass(frozen=True, eq=False)
+class Advisory:
+    """A resolution advisory.
+
+    Attributes:
+        strategy: "none", "speed", "heading", "compound" or "infeasible".
+        dv_mps: speed change, m/s.
+        dheading_rad: heading change, rad, clockwise positive (a right turn).
+        v_new_mps: commanded velocity ``(s + dv) * (sin(h + dh), cos(h + dh))``, m/s,
+            read-only (2,).
+        cost: the compound cost of (dv_mps, dheading_rad) in ``cost_kind``, whatever the
+            strategy (0 for "none").
+        cost_kind: "paper" or "normalised".
+        conflict_indices: indices of the intruders in conflict at the current velocity.
+        min_range_m: smallest predicted range to any intruder within the look-ahead when
+            flying ``v_new_mps`` straight, m (inf without intruders).
+    """
+
+    strategy: str
+    dv_mps: float
+    dheading_rad: float
+    v_new_mps: FloatArray
+    cost: float
+    cost_kind: str
+    conflict_indices: tuple[int, ...]
+    min_range_m: float
+
+
+def _wrap(angle: FloatArray) -> FloatArray:
+    return np.asarray((angle + math.pi) % (2.0 * math.pi) - math.pi, dtype=np.float64)
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    return np.asarray(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0], dtype=np.float64)
+
+
+def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
+    return np.asarray(a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1], dtype=np.float64)
+
+
+def _rot(vec: FloatArray, angle: float) -> FloatArray:
+    """Rotate counter-clockwise (x east, y north) by ``angle`` rad."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([vec[0] * c - vec[1] * s, vec[0] * s + vec[1] * c])
+
+
+class _Problem:
+    """The resolution geometry of one call; the caller does the bookkeeping."""
+
+    def __init__(
+        self,
+        p_own: FloatArray,
+        v_own: FloatArray,
+        P: FloatArray,
+        V: FloatArray,
+        *,
+        radius_m: float,
+        lookahead_s: float,
+        dv_max: float,
+        dh_max: float,
+        k1: float,
+        k2: float,
+        cost: str,
+    ) -> None:
+        self.R = radius_m
+        self.T = lookahead_s
+        self.P = P
+        self.V = V
+        self.D = P - p_own
+        self.d = np.hypot(self.D[:, 0], self.D[:, 1])
+        self.los = self.d < radius_m
+        self.s = float(math.hypot(v_own[0], v_own[1]))
+        self.h = float(math.atan2(v_own[0], v_own[1])) if self.s > 0.0 else 0.0
+        self.dv_lo = max(-dv_max, -self.s)
+        self.dv_hi = dv_max
+        self.dh_max = dh_max
+        self.k1 = k1
+        self.k2 = k2
+        if cost == "paper":
+            self.c1, self.c2 = k1, k2
+        else:
+            self.c1 = k1 / dv_max if dv_max > 0.0 else 0.0
+            self.c2 = k2 / math.tan(dh_max) if dh_max > 0.0 else 0.0
+        vmax = float(np.max(np.hypot(V[:, 0], V[:, 1]))) if len(V) else 0.0
+        self.scale = self.s + dv_max + vmax + 1.0
+        self.tol_v = 1e-12 * self.scale
+        self._curves_built = False
+
+    # --- mapping and tests -------------------------------------------------------------
+
+    def velocity(self, dv: FloatArray, dh: FloatArray) -> FloatArray:
+        speed = self.s + dv
+        heading = self.h + dh
+        out = np.empty((*np.broadcast_shapes(np.shape(speed), np.shape(heading)), 2))
+        out[..., 0] = speed * np.sin(heading)
+        out[..., 1] = speed * np.cos(heading)
+        return out
+
+    def dv_dh(self, W: FloatArray) -> tuple[FloatArray, FloatArray]:
+        speed = np.hypot(W[..., 0], W[..., 1])
+        dh = np.where(speed > 0.0, _wrap(np.arctan2(W[..., 0], W[..., 1]) - self.h), 0.0)
+        return speed - self.s, dh
+
+    def cost(self, dv: FloatArray, dh: FloatArray) -> FloatArray:
+        with np.errstate(invalid="ignore", over="ignore"):
+            return np.asarray(
+                self.c1 * np.abs(dv) + self.c2 * np.tan(np.minimum(np.abs(dh), 0.5 * math.pi)),
+                dtype=np.float64,
+            )
+
+    def feasible(self, W: FloatArray) -> BoolArray:
+        """(m,) True where own velocity W (m, 2) conflicts with no intruder."""
+        rel = W[:, None, :] - self.V[None, :, :]
+        conflict, _ = vo._mask(self.D[None, :, :], rel, self.R, self.T)
+        closing = _dot(self.D[None, :, :], rel) > 0.0
+        bad = np.where(self.los[None, :], closing, conflict)
+        return np.asarray(~bad.any(axis=1))
+
+    def in_box(self, dv: FloatArray, dh: FloatArray, tol_v: float, tol_h: float) -> BoolArray:
+        return np.asarray(
+            (dv >= self.dv_lo - tol_v)
+            & (dv <= self.dv_hi + tol_v)
+            & (np.abs(dh) <= self.dh_max + tol_h)
+        )
+
+    def settle(self, dv: FloatArray, dh: FloatArray) -> tuple[FloatArray, FloatArray, BoolArray]:
+        """Clip candidates into the box and test them: (dv, dh, ok)."""
+        ok = self.in_box(dv, dh, 1e-9 * self.scale, 1e-11)
+        dv = np.minimum(np.maximum(dv, self.dv_lo), self.dv_hi)
+        dh = np.minimum(np.maximum(dh, -self.dh_max), self.dh_max)
+        W = self.velocity(dv, dh)
+        ok &= self.feasible(W)
+        return dv, dh, ok
+
+    # --- curves --------------------------------------------------------------------------
+
+    def _build_curves(self) -> None:
+        if self._curves_built:
+            return
+        self._curves_built = True
+        lines: list[tuple[FloatArray, FloatArray, float, float, int, int]] = []
+        circles: list[tuple[FloatArray, float, int, int]] = []
+        # explicit points on obstacle curves: (x, y, line or -1, param, circle or -1, param)
+        tangents: list[tuple[float, float, int, float, int, float]] = []
+        r_hair = self.R * (1.0 + _HAIR)
+        for i in range(len(self.D)):
+            D = self.D[i]
+            vi = self.V[i]
+            d = float(self.d[i])
+            if d == 0.0:
+                continue  # coincident: every motion opens the range, nothing to forbid
+            u = D / d
+            if self.los[i]:
+                shift = _HAIR * self.scale
+                lines.append(
+                    (vi - shift * u, np.array([-u[1], u[0]]), -math.inf, math.inf, _BOUND, i)
+                )
+                continue
+            beta = math.asin(min(r_hair / d, 1.0))
+            edges = []
+            for sign in (1.0, -1.0):
+                e = _rot(u, sign * beta)
+                edges.append((len(lines), e))
+                lines.append((vi.copy(), e, 0.0, math.inf, _BOUND, i))
+            if math.isfinite(self.T):
+                centre = vi + D / self.T
+                ci = len(circles)
+                circles.append((centre, r_hair / self.T, _BOUND, i))
+                for li, e in edges:
+                    t_touch = float(np.dot(D / self.T, e))
+                    foot = vi + t_touch * e
+                    psi = math.atan2(foot[1] - centre[1], foot[0] - centre[0])
+                    tangents.append((float(foot[0]), float(foot[1]), li, t_touch, ci, psi))
+        origin = np.zeros(2)
+        for sign in (1.0, -1.0):
+            heading = self.h + sign * self.dh_max
+            lines.append(
+                (origin, np.array([math.sin(heading), math.cos(heading)]), 0.0, math.inf, _BOX, -1)
+            )
+        circles.append((origin, self.s + self.dv_hi, _BOX, -1))
+        if self.s + self.dv_lo > 0.0:
+            circles.append((origin, self.s + self.dv_lo, _BOX, -1))
+        self.kray = len(lines)
+        lines.append(
+            (origin, np.array([math.sin(self.h), math.cos(self.h)]), 0.0, math.inf, _KRAY, -1)
+        )
+        self.kcirc = -1
+        if self.s > 0.0:
+            self.kcirc = len(circles)
+            circles.append((origin, self.s, _KCIRC, -1))
+        self.LP = np.array([ln[0] for ln in lines]).reshape(-1, 2)
+        self.LE = np.array([ln[1] for ln in lines]).reshape(-1, 2)
+        self.Llo = np.array([ln[2] for ln in lines])
+        self.Lhi = np.array([ln[3] for ln in lines])
+        self.Lrole = np.array([ln[4] for ln in lines], dtype=int)
+        self.Lowner = np.array([ln[5] for ln in lines], dtype=int)
+        self.CC = np.array([c[0] for c in circles]).reshape(-1, 2)
+        self.Cr = np.array([c[1] for c in circles])
+        self.Crole = np.array([c[2] for c in circles], dtype=int)
+        self.Cowner = np.array([c[3] for c in circles], dtype=int)
+        self.tangents = np.array(tangents).reshape(-1, 6)
+
+    # --- intersections (vectorised over pairs) -------------------------------------------
+
+    def _line_line(
+        self, ia: NDArray[np.int_], ib: NDArray[np.int_]
+    ) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int_], NDArray[np.int_]]:
+        """Points, param on line ia, param on line ib, ia, ib; only valid intersections."""
+        E1, E2 = self.LE[ia], self.LE[ib]
+        den = _cross(E1, E2)
+        r = self.LP[ib] - self.LP[ia]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = _cross(r, E2) / den
+            b = _cross(r, E1) / den
+        tol = self.tol_v
+        ok = (
+            (np.abs(den) > 1e-13)
+            & (a >= self.Llo[ia] - tol)
+            & (a <= self.Lhi[ia] + tol)
+            & (b >= self.Llo[ib] - tol)
+            & (b <= self.Lhi[ib] + tol)
+        )
+        pts = self.LP[ia] + a[:, None] * E1
+        return pts[ok], a[ok], b[ok], ia[ok], ib[ok]
+
+    def _line_circle(
+        self, ia: NDArray[np.int_], ib: NDArray[np.int_]
+    ) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int_], NDArray[np.int_]]:
+        """Points, param on line, angle on circle, line index, circle index."""
+        P, E = self.LP[ia], self.LE[ia]
+        C, rho = self.CC[ib], self.Cr[ib]
+        f = P - C
+        b = _dot(E, f)
+        c = _dot(f, f) - rho * rho
+        disc = b * b - c
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        a = np.concatenate([-b - sq, -b + sq])
+        iia = np.concatenate([ia, ia])
+        iib = np.concatenate([ib, ib])
+        ok = np.concatenate([disc >= 0.0, disc > 0.0])
+        tol = self.tol_v
+        ok &= (a >= self.Llo[iia] - tol) & (a <= self.Lhi[iia] + tol)
+        pts = self.LP[iia] + a[:, None] * self.LE[iia]
+        rel = pts - self.CC[iib]
+        psi = np.arctan2(rel[:, 1], rel[:, 0])
+        return pts[ok], a[ok], psi[ok], iia[ok], iib[ok]
+
+    def _circle_circle(
+        self, ia: NDArray[np.int_], ib: NDArray[np.int_]
+    ) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int_], NDArray[np.int_]]:
+        """Points, angle on circle ia, angle on circle ib, circle indices."""
+        C1, r1 = self.CC[ia], self.Cr[ia]
+        C2, r2 = self.CC[ib], self.Cr[ib]
+        dvec = C2 - C1
+        dd = np.hypot(dvec[:, 0], dvec[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a = (r1 * r1 - r2 * r2 + dd * dd) / (2.0 * dd)
+            h2 = r1 * r1 - a * a
+            ex = dvec / dd[:, None]
+        ok = (dd > 0.0) & (h2 >= 0.0)
+        hh = np.sqrt(np.maximum(h2, 0.0))
+        mid = C1 + a[:, None] * ex
+        perp = np.stack([-ex[:, 1], ex[:, 0]], axis=-1)
+        pts = np.concatenate([mid + hh[:, None] * perp, mid - hh[:, None] * perp])
+        iia = np.concatenate([ia, ia])
+        iib = np.concatenate([ib, ib])
+        ok2 = np.concatenate([ok, ok & (h2 > 0.0)])
+        r_1 = pts - self.CC[iia]
+        r_2 = pts - self.CC[iib]
+        psi1 = np.arctan2(r_1[:, 1], r_1[:, 0])
+        psi2 = np.arctan2(r_2[:, 1], r_2[:, 0])
+        return pts[ok2], psi1[ok2], psi2[ok2], iia[ok2], iib[ok2]
+
+    # --- strategies -----------------------------------------------------------------------
+
+    def current_feasible(self) -> bool:
+        return bool(self.feasible(self.velocity(np.zeros(1), np.zeros(1)))[0])
+
+    def speed(self) -> tuple[float, float] | None:
+        self._build_curves()
+        bl = np.flatnonzero(self.Lrole == _BOUND)
+        bc = np.flatnonzero(self.Crole == _BOUND)
+        k = np.full(len(bl), self.kray)
+        _, sig_l, _, _, _ = self._line_line(k, bl)
+        _, sig_c, _, _, _ = self._line_circle(np.full(len(bc), self.kray), bc)
+        sigma = np.concatenate([sig_l, sig_c, [0.0]])
+        dv, dh, ok = self.settle(sigma - self.s, np.zeros_like(sigma))
+        return self._pick(dv[ok], dh[ok], np.abs(dv[ok]), 1e-9 * self.scale)
+
+    def heading(self) -> tuple[float, float] | None:
+        self._build_curves()
+        if self.kcirc < 0:
+            return None
+        bl = np.flatnonzero(self.Lrole == _BOUND)
+        bc = np.flatnonzero(self.Crole == _BOUND)
+        p_l, _, _, _, _ = self._line_circle(bl, np.full(len(bl), self.kcirc))
+        p_c, _, _, _, _ = self._circle_circle(bc, np.full(len(bc), self.kcirc))
+        pts = np.concatenate([p_l, p_c])
+        _, dh = self.dv_dh(pts)
+        dv, dh, ok = self.settle(np.zeros_like(dh), dh)
+        return self._pick(dv[ok], dh[ok], np.abs(dh[ok]), 1e-12)
+
+    def compound(self) -> tuple[float, float] | None:
+        self._build_curves()
+        nl, nc = len(self.LP), len(self.CC)
+        cand_dv: list[FloatArray] = []
+        cand_dh: list[FloatArray] = []
+        # breakpoints on the obstacle curves: (curve index, parameter)
+        l_id: list[NDArray[np.int_]] = []
+        l_par: list[FloatArray] = []
+        c_id: list[NDArray[np.int_]] = []
+        c_par: list[FloatArray] = []
+
+        def add_points(pts: FloatArray, on_kray: BoolArray, on_kcirc: BoolArray) -> None:
+            dv, dh = self.dv_dh(pts)
+            cand_dv.append(np.where(on_kcirc, 0.0, dv))
+            cand_dh.append(np.where(on_kray, 0.0, dh))
+
+        def record_lines(idx: NDArray[np.int_], par: FloatArray) -> None:
+            keep = self.Lrole[idx] == _BOUND
+            l_id.append(idx[keep])
+            l_par.append(par[keep])
+
+        def record_circles(idx: NDArray[np.int_], par: FloatArray) -> None:
+            keep = self.Crole[idx] == _BOUND
+            c_id.append(idx[keep])
+            c_par.append(par[keep])
+
+        # line-line pairs with at least one obstacle line
+        ia, ib = np.triu_indices(nl, 1)
+        keep = (self.Lrole[ia] == _BOUND) | (self.Lrole[ib] == _BOUND)
+        pts, a, b, iva, ivb = self._line_line(ia[keep], ib[keep])
+        add_points(
+            pts, (self.Lrole[iva] == _KRAY) | (self.Lrole[ivb] == _KRAY), np.zeros(len(pts), bool)
+        )
+        record_lines(iva, a)
+        record_lines(ivb, b)
+
+        # line-circle pairs; an intruder's own edge and arc touch, handled by the tangents
+        ia = np.repeat(np.arange(nl), nc)
+        ib = np.tile(np.arange(nc), nl)
+        keep = (self.Lrole[ia] == _BOUND) | (self.Crole[ib] == _BOUND)
+        keep &= ~((self.Lowner[ia] >= 0) & (self.Lowner[ia] == self.Cowner[ib]))
+        pts, a, psi, iia, iib = self._line_circle(ia[keep], ib[keep])
+        add_points(pts, self.Lrole[iia] == _KRAY, self.Crole[iib] == _KCIRC)
+        record_lines(iia, a)
+        record_circles(iib, psi)
+
+        # circle-circle pairs
+        ia, ib = np.triu_indices(nc, 1)
+        keep = (self.Crole[ia] == _BOUND) | (self.Crole[ib] == _BOUND)
+        pts, p1, p2, iia, iib = self._circle_circle(ia[keep], ib[keep])
+        add_points(
+            pts,
+            np.zeros(len(pts), bool),
+            (self.Crole[iia] == _KCIRC) | (self.Crole[iib] == _KCIRC),
+        )
+        record_circles(iia, p1)
+        record_circles(iib, p2)
+
+        # tangent points of each edge with its own truncation arc
+        tg = self.tangents
+        if len(tg):
+            add_points(tg[:, 0:2], np.zeros(len(tg), bool), np.zeros(len(tg), bool))
+            record_lines(tg[:, 2].astype(int), tg[:, 3])
+            record_circles(tg[:, 4].astype(int), tg[:, 5])
+
+        # box points on the kink lines
+        cand_dv.append(np.array([self.dv_hi, self.dv_lo, 0.0, 0.0]))
+        cand_dh.append(np.array([0.0, 0.0, self.dh_max, -self.dh_max]))
+
+        # minima of the cost along the pieces of the obstacle curves
+        dv_s, dh_s = self._stationary(
+            np.concatenate(l_id), np.concatenate(l_par), np.concatenate(c_id), np.concatenate(c_par)
+        )
+        cand_dv.append(dv_s)
+        cand_dh.append(dh_s)
+
+        dv, dh, ok = self.settle(np.concatenate(cand_dv), np.concatenate(cand_dh))
+        dv, dh = dv[ok], dh[ok]
+        cost = self.cost(dv, dh)
+        return self._pick(dv, dh, cost, 1e-12 * (1.0 + float(np.max(cost, initial=0.0))))
+
+    @staticmethod
+    def _pick(
+        dv: FloatArray, dh: FloatArray, key: FloatArray, quantum: float
+    ) -> tuple[float, float] | None:
+        """Smallest key; keys within ``quantum`` tie, then the right turn, then the faster."""
+        if len(dv) == 0:
+            return None
+        order = np.lexsort((-dv, -dh, np.round(key / quantum)))
+        j = int(order[0])
+        return float(dv[j]), float(dh[j])
+
+    def _stationary(
+        self,
+        l_id: NDArray[np.int_],
+        l_par: FloatArray,
+        c_id: NDArray[np.int_],
+        c_par: FloatArray,
+    ) -> tuple[FloatArray, FloatArray]:
+        """Cost minima on the feasible in-box pieces of the obstacle curves.
+
+        A piece runs between two consecutive breakpoints of a curve. Between them neither
+        the feasibility nor the signs of dv and dheading change, so the cost is smooth; its
+        minimum is bracketed on a grid and the bracket zoomed in (13 points, 11 rounds:
+        ~1e-9 of the piece).
+        """
+        # line pieces
+        order = np.lexsort((l_par, l_id))
+        lid, lpar = l_id[order], l_par[order]
+        same = lid[1:] == lid[:-1]
+        line_curve = lid[:-1][same]
+        line_a, line_b = lpar[:-1][same], lpar[1:][same]
+        # circle pieces, with the piece that wraps round from the last breakpoint to the first
+        obstacle_circles = np.flatnonzero(self.Crole == _BOUND)
+        bare = np.setdiff1d(obstacle_circles, c_id)
+        c_id = np.concatenate([c_id, bare])
+        c_par = np.concatenate([c_par, np.full(len(bare), -math.pi)])
+        order = np.lexsort((c_par, c_id))
+        cid, cpar = c_id[order], c_par[order]
+        same = cid[1:] == cid[:-1]
+        first = np.flatnonzero(np.r_[True, ~same]) if len(cid) else np.zeros(0, dtype=int)
+        last = np.r_[first[1:] - 1, len(cid) - 1] if len(cid) else first
+        circ_curve = np.concatenate([cid[:-1][same], cid[first]])
+        circ_a = np.concatenate([cpar[:-1][same], cpar[last]])
+        circ_b = np.concatenate([cpar[1:][same], cpar[first] + 2.0 * math.pi])
+
+        nlp = len(line_curve)
+        B = np.concatenate([self.LP[line_curve], self.CC[circ_curve]]).reshape(-1, 2)
+        A = np.concatenate([self.LE[line_curve], np.zeros((len(circ_curve), 2))]).reshape(-1, 2)
+        rho = np.concatenate([np.zeros(nlp), self.Cr[circ_curve]])
+        lo = np.concatenate([line_a, circ_a])
+        hi = np.concatenate([line_b, circ_b])
+        if len(lo) == 0:
+            return np.zeros(0), np.zeros(0)
+
+        ch, sh = math.cos(self.h), math.sin(self.h)
+
+        def xy(t: FloatArray, B: FloatArray, A: FloatArray, rho: FloatArray) -> FloatArray:
+            # lines have rho = 0, circles A = 0
+            x = B[:, 0:1] + t * A[:, 0:1] + rho[:, None] * np.cos(t)
+            y = B[:, 1:2] + t * A[:, 1:2] + rho[:, None] * np.sin(t)
+            return np.stack([x, y], axis=-1)
+
+        def cost_xy(W: FloatArray) -> FloatArray:
+            x, y = W[..., 0], W[..., 1]
+            along = x * sh + y * ch
+            right = x * ch - y * sh
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tan_dh = np.where(along > 0.0, np.abs(right) / along, np.inf)
+            return np.asarray(
+                self.c1 * np.abs(np.hypot(x, y) - self.s) + self.c2 * tan_dh, dtype=np.float64
+            )
+
+        # keep the pieces whose midpoint is inside the box and feasible
+        mid = xy(0.5 * (lo + hi)[:, None], B, A, rho)[:, 0, :]
+        dv_m, dh_m = self.dv_dh(mid)
+        good = (hi > lo) & self.in_box(dv_m, dh_m, 0.0, 0.0) & self.feasible(mid)
+        if not good.any():
+            return np.zeros(0), np.zeros(0)
+        B, A, rho, lo, hi = B[good], A[good], rho[good], lo[good], hi[good]
+
+        frac = np.linspace(0.0, 1.0, 13)[None, :]
+        rows = np.arange(len(lo))
+        for _ in range(11):
+            ts = lo[:, None] + (hi - lo)[:, None] * frac
+            j = np.argmin(cost_xy(xy(ts, B, A, rho)), axis=1)
+            lo, hi = ts[rows, np.maximum(j - 1, 0)], ts[rows, np.minimum(j + 1, 12)]
+        dv, dh = self.dv_dh(xy(0.5 * (lo + hi)[:, None], B, A, rho)[:, 0, :])
+        return dv, dh
+
+    def maximin(self, allowed: tuple[str, ...]) -> tuple[float, float]:
+        """The velocity with the largest smallest predicted range (the infeasible case).
+
+        Searched over the manoeuvres that ``allowed`` permits: the whole box if it holds
+        "compound", else the current-track line (speed) and/or the constant-speed arc
+        (heading). A grid, then a pattern search; ties go to the lower cost.
+        """
+        modes: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+        if "compound" in allowed:
+            grid_v, grid_h = np.meshgrid(
+                np.linspace(self.dv_lo, self.dv_hi, 15),
+                np.linspace(-self.dh_max, self.dh_max, 15),
+                indexing="ij",
+            )
+            steps = [(i, k) for i in (-1, 0, 1) for k in (-1, 0, 1) if i or k]
+            modes.append((grid_v.ravel(), grid_h.ravel(), np.array(steps, dtype=float)))
+        else:
+            if "speed" in allowed:
+                grid = np.linspace(self.dv_lo, self.dv_hi, 41)
+                modes.append((grid, np.zeros_like(grid), np.array([(-1.0, 0.0), (1.0, 0.0)])))
+            if "heading" in allowed and self.s > 0.0:
+                grid = np.linspace(-self.dh_max, self.dh_max, 41)
+                modes.append((np.zeros_like(grid), grid, np.array([(0.0, -1.0), (0.0, 1.0)])))
+        step_v0 = (self.dv_hi - self.dv_lo) / 14.0
+        step_h0 = 2.0 * self.dh_max / 14.0
+        quantum = 1e-9 * self.R
+
+        def score(dv: FloatArray, dh: FloatArray) -> FloatArray:
+            rel = self.velocity(dv, dh)[:, None, :] - self.V[None, :, :]
+            vv = _dot(rel, rel)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(vv > 0.0, _dot(self.D[None, :, :], rel) / vv, 0.0)
+            t = np.minimum(np.maximum(t, 0.0), self.T)
+            miss = self.D[None, :, :] - rel * t[..., None]
+            return np.asarray(np.hypot(miss[..., 0], miss[..., 1]).min(axis=1), dtype=np.float64)
+
+        def best(dv: FloatArray, dh: FloatArray) -> tuple[float, float, float]:
+            sc = score(dv, dh)
+            j = int(np.lexsort((-dv, -dh, self.cost(dv, dh), -np.round(sc / quantum)))[0])
+            return float(dv[j]), float(dh[j]), float(sc[j])
+
+        results: list[tuple[float, float, float]] = []
+        for grid_v, grid_h, moves in modes:
+            bdv, bdh, bs = best(grid_v, grid_h)
+            step_v, step_h = step_v0, step_h0
+            for _ in range(40):
+                ndv = np.minimum(np.maximum(bdv + moves[:, 0] * step_v, self.dv_lo), self.dv_hi)
+                ndh = np.minimum(np.maximum(bdh + moves[:, 1] * step_h, -self.dh_max), self.dh_max)
+                cdv, cdh, cs = best(np.append(ndv, bdv), np.append(ndh, bdh))
+                if (cdv, cdh) != (bdv, bdh):
+                    bdv, bdh, bs = cdv, cdh, cs
+                else:
+                    step_v *= 0.5
+                    step_h *= 0.5
+                    if step_v < 1e-3 and step_h < 1e-5:
+                        break
+            results.append((bdv, bdh, bs))
+        if not results:
+            return 0.0, 0.0
+        dv_r = np.array([r[0] for r in results])
+        dh_r = np.array([r[1] for r in results])
+        dv_b, dh_b, _ = best(dv_r, dh_r)
+        return dv_b, dh_b
+
+
+def resolve(
+    p_own_m: ArrayLike,
+    v_own_mps: ArrayLike,
+    intruders: Sequence[tuple[ArrayLike, ArrayLike]],
+    *,
+    radius_m: float,
+    dv_max_mps: float = 28.0,
+    dheading_max_rad: float = math.pi / 4,
+    k1: float = 0.4,
+    k2: float = 0.6,
+    cost: str = "paper",
+    margin: float = 1.0,
+    lookahead_s: float = math.inf,
+    priority: Sequence[str] = ("speed", "heading", "compound"),
+) -> Advisory:
+    """Resolve the conflicts of own with ``intruders`` by a speed, heading or compound change.
+
+    Args:
+        p_own_m: own position (x east, y north), m.
+        v_own_mps: own velocity, m/s; its norm and track are the s and h of the manoeuvre.
+        intruders: sequence of ``(p_int_m, v_int_mps)`` 2-vector pairs (e.g. UKF predictions).
+        radius_m: protected radius R, m; the resolution uses ``radius_m * margin``.
+        dv_max_mps: largest speed change, m/s (paper: 28); also ``s + dv >= 0``.
+        dheading_max_rad: largest heading change, rad, ``0 <= . < pi/2`` (paper: pi/4).
+        k1, k2: compound cost weights, >= 0 (paper: 0.4, 0.6).
+        cost: "paper" (``k1 |dv| + k2 tan|dh|``) or "normalised"
+            (``k1 |dv| / dv_max + k2 tan|dh| / tan(dh_max)``).
+        margin: resolution margin, > 0 (1 = the paper's minimal manoeuvre, leaving exactly R).
+        lookahead_s: look-ahead T, s; ``math.inf`` for none (the paper). Cones are truncated
+            the same way as in :func:`uav_agent.vo.detect`.
+        priority: the strategies to try, in order (paper: speed, heading, compound).
+
+    Returns:
+        An :class:`Advisory`: "none" if the current velocity has no conflict at the
+        resolution radius (an intruder already inside it counts only while the range is
+        still closing), else the first strategy of ``priority`` with a solution, else
+        "infeasible" with the maximin-range velocity.
+
+    Raises:
+        ValueError: a parameter out of its range (the message names the range).
+    """
+    if not radius_m > 0.0 or not math.isfinite(radius_m):
+        raise ValueError(f"radius_m must be finite and > 0, got {radius_m!r}")
+    if not dv_max_mps >= 0.0 or not math.isfinite(dv_max_mps):
+        raise ValueError(f"dv_max_mps must be finite and >= 0, got {dv_max_mps!r}")
+    if not 0.0 <= dheading_max_rad < 0.5 * math.pi:
+        raise ValueError(f"dheading_max_rad must satisfy 0 <= . < pi/2, got {dheading_max_rad!r}")
+    if not (k1 >= 0.0 and k2 >= 0.0 and math.isfinite(k1 + k2)):
+        raise ValueError(f"k1 and k2 must be finite and >= 0, got {k1!r}, {k2!r}")
+    if cost not in COSTS:
+        raise ValueError(f"cost must be one of {COSTS}, got {cost!r}")
+    if not margin > 0.0 or not math.isfinite(margin):
+        raise ValueError(f"margin must be finite and > 0, got {margin!r}")
+    if not lookahead_s > 0.0:
+        raise ValueError(f"lookahead_s must be > 0 (math.inf for none), got {lookahead_s!r}")
+    order = tuple(priority)
+    if not order or any(p not in STRATEGIES for p in order) or len(set(order)) != len(order):
+        raise ValueError(f"priority must be distinct entries of {STRATEGIES}, got {priority!r}")
+
+    p_own = np.asarray(p_own_m, dtype=np.float64)
+    v_own = np.asarray(v_own_mps, dtype=np.float64)
+    if p_own.shape != (2,) or v_own.shape != (2,):
+        raise ValueError(
+            f"p_own_m and v_own_mps must be 2-vectors, got {p_own.shape} and {v_own.shape}"
+        )
+    P = np.array([np.asarray(p, dtype=np.float64) for p, _ in intruders]).reshape(-1, 2)
+    V = np.array([np.asarray(v, dtype=np.float64) for _, v in intruders]).reshape(-1, 2)
+    if len(P) != len(intruders) or len(V) != len(intruders):
+        raise ValueError("intruders must be a sequence of (p_int_m, v_int_mps) 2-vector pairs")
+    r_res = radius_m * margin
+
+    def advisory(strategy: str, dv: float, dh: float, problem: _Problem | None) -> Advisory:
+        if problem is None:
+            w = v_own.copy()
+            c = 0.0
+            indices: tuple[int, ...] = ()
+            rmin = math.inf
+        else:
+            w = problem.velocity(np.array(dv), np.array(dh))
+            c = float(problem.cost(np.array(dv), np.array(dh)))
+            rmin = float(
+                vo.min_range_m(np.zeros(2), w, problem.D, V, lookahead_s=lookahead_s).min()
+            )
+            indices = conflicts
+        if strategy == "none":
+            w = v_own.copy()
+        w.setflags(write=False)
+        return Advisory(
+            strategy=strategy,
+            dv_mps=dv,
+            dheading_rad=dh,
+            v_new_mps=w,
+            cost=c,
+            cost_kind=cost,
+            conflict_indices=indices,
+            min_range_m=rmin,
+        )
+
+    if len(P) == 0:
+        return advisory("none", 0.0, 0.0, None)
+    problem = _Problem(
+        p_own,
+        v_own,
+        P,
+        V,
+        radius_m=r_res,
+        lookahead_s=lookahead_s,
+        dv_max=dv_max_mps,
+        dh_max=dheading_max_rad,
+        k1=k1,
+        k2=k2,
+        cost=cost,
+    )
+    now, _ = vo._mask(problem.D, v_own[None, :] - V, r_res, lookahead_s)
+    conflicts = tuple(int(i) for i in np.flatnonzero(now))
+    if problem.current_feasible():
+        return advisory("none", 0.0, 0.0, problem)
+    for strategy in order:
+        solution = getattr(problem, strategy)()
+        if solution is not None:
+            return advisory(strategy, solution[0], solution[1], problem)
+    dv, dh = problem.maximin(order)
+    return advisory("infeasible", dv, dh, problem)
