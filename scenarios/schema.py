@@ -835,6 +835,9 @@ def _yaml_error(source: str, exc: yaml.YAMLError) -> ScenarioError:
     where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark is not None else source
     problem = getattr(exc, "problem", None) or str(exc)
     context = getattr(exc, "context", None)
+    context_mark = getattr(exc, "context_mark", None)
+    if context and context_mark is not None and (mark is None or context_mark.line != mark.line):
+        context = f"{context} (line {context_mark.line + 1})"
     text = f"{context}: {problem}" if context else str(problem)
     return ScenarioError(" ".join(f"{where}: YAML syntax error: {text}".split()))
 
