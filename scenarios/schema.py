@@ -45,9 +45,11 @@ the library files convert once, in their headers.
 The ``performance`` defaults (3 deg/s, i.e. a standard-rate turn, and 2 m/s^2)
 suit a fixed-wing UAV; a multirotor would have a much larger turn rate.
 
-Intruders are scripted: they fly ``waypoints_m`` in order after ``start_m``
-and then straight on, or a constant ``turn_rate_dps`` (not both), and change
-speed at the times in ``speed_changes``. They never avoid anyone.
+Intruders are scripted (``traffic_gen.script``) and never avoid anyone. With
+``waypoints_m`` they steer to each waypoint in turn, at most at
+``turn_rate_dps`` (>= 0 there; 0 means 3 deg/s), and fly straight on after the
+last; without waypoints they turn at the constant ``turn_rate_dps`` (0:
+straight). ``speed_changes`` set a new speed at the given times.
 
 Derived fields (deterministic, documented here once):
 
@@ -714,11 +716,11 @@ def _parse_intruder(ctx: _Ctx, path: str, data: object) -> IntruderSpec:
     turn_rate = s.get("turn_rate_dps", _number(-30.0, 30.0), 0.0)
     no_waypoints: tuple[tuple[float, float], ...] = ()
     waypoints = s.get("waypoints_m", _parse_waypoints, no_waypoints)
-    if waypoints and turn_rate != 0.0:
+    if waypoints and turn_rate < 0.0:
         raise ctx.fail(
             f"{path}.turn_rate_dps",
-            f"{_show(turn_rate)} must be 0 when waypoints_m is given "
-            "(an intruder flies either waypoints or a constant turn)",
+            f"{_show(turn_rate)} must be >= 0 when waypoints_m is given "
+            "(it is then the turn-rate limit for steering to the waypoints)",
         )
     previous = common["start_m"]
     for i, p in enumerate(waypoints):

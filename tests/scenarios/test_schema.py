@@ -308,7 +308,7 @@ ERRORS = [
         "later than",
     ),
     (
-        "waypoints and turn",
+        "waypoints and a left turn limit",
         _set("intruders[0].turn_rate_dps", 2),
         "",
         "",
@@ -331,12 +331,20 @@ def test_each_kind_of_error_names_file_field_and_what_is_allowed(kind, modify, f
     if kind == "duplicate icao":
         d["intruders"][0]["icao"] = "abcdef"
         field, words = "intruders[0].icao:", "ABCDEF (of 'x0') is also the address of 'uav1'"
-    if kind == "waypoints and turn":
+    if kind == "waypoints and a left turn limit":
         d["intruders"][0]["waypoints_m"] = [[1000, 0]]
-        field, words = "intruders[0].turn_rate_dps:", "must be 0 when waypoints_m is given"
+        d["intruders"][0]["turn_rate_dps"] = -2
+        field, words = "intruders[0].turn_rate_dps:", "must be >= 0 when waypoints_m is given"
     msg = error_of(d)
     assert f": {field}" in msg
     assert words in msg
+
+
+def test_waypoints_with_a_turn_rate_limit_are_accepted():
+    d = base()
+    d["intruders"][0].update(waypoints_m=[[1000, 0]], turn_rate_dps=6)
+    x = parse_scenario(d, source="x").intruders[0]
+    assert (x.waypoints_m, x.turn_rate_dps) == (((1000.0, 0.0),), 6.0)
 
 
 def test_duplicate_icao_with_a_derived_address_names_both_ids():
