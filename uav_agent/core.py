@@ -146,19 +146,19 @@ class AgentCore:
                 events.append({"kind": "conflict_cleared", "intruder": f"{icao:06X}"})
             events.append({"kind": "track_dropped", "icao": f"{icao:06X}"})
 
-        estimates = self.tracker.estimates(t_s)
+        states = self.tracker.straight_states(t_s)
         tracks_out: list[dict[str, Any]] = []
         if t_s >= self._next_track_record_s - 1e-9:
             self._next_track_record_s = t_s + self.config.track_record_interval_s
-            for icao, est in sorted(estimates.items()):
+            for icao, (p, v) in sorted(states.items()):
                 tracks_out.append(
                     {
                         "target_icao": f"{icao:06X}",
-                        "x_m": float(est.p_m[0]),
-                        "y_m": float(est.p_m[1]),
-                        "alt_m": float(est.p_m[2]),
-                        "vx_mps": float(est.v_mps[0]),
-                        "vy_mps": float(est.v_mps[1]),
+                        "x_m": p[0],
+                        "y_m": p[1],
+                        "alt_m": p[2],
+                        "vx_mps": v[0],
+                        "vy_mps": v[1],
                     }
                 )
 
@@ -166,14 +166,8 @@ class AgentCore:
         frames: list[OutFrame] = []
         if not self.arrived:
             intruders = [
-                Intruder(
-                    icao,
-                    (float(est.p_m[0]), float(est.p_m[1])),
-                    (float(est.v_mps[0]), float(est.v_mps[1])),
-                    float(est.p_m[2]),
-                    float(est.v_mps[2]),
-                )
-                for icao, est in sorted(estimates.items())
+                Intruder(icao, (p[0], p[1]), (v[0], v[1]), p[2], v[2])
+                for icao, (p, v) in sorted(states.items())
             ]
             decision = self.guidance.decide(
                 t_s,

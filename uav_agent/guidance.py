@@ -37,7 +37,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from uav_agent.resolution import Advisory, resolve
-from uav_agent.vo import detect, vertical_conflict
+from uav_agent.vo import detect, detect_many, vertical_conflict
 
 __all__ = ["Decision", "Guidance", "GuidanceConfig", "Intruder"]
 
@@ -109,27 +109,22 @@ class Guidance:
         radius_m: float,
     ) -> list[ConflictInfo]:
         """The intruders in conflict with this own velocity, horizontally and vertically."""
-        found = []
+        if not intruders:
+            return []
         p_own = np.asarray(p_own_m, dtype=float)
         v_own = np.asarray(v_own_mps, dtype=float)
-        for intruder in intruders:
-            conflict = detect(
-                p_own,
-                v_own,
-                np.asarray(intruder.p_m, dtype=float),
-                np.asarray(intruder.v_mps, dtype=float),
-                radius_m=radius_m,
-                lookahead_s=self.config.lookahead_s,
-            )
-            if conflict is None:
-                continue
-            if conflict.los:
-                rel_p = np.asarray(intruder.p_m, dtype=float) - p_own
-                rel_v = np.asarray(intruder.v_mps, dtype=float) - v_own
-                if float(rel_p @ rel_v) >= 0.0:
-                    continue  # inside the radius but already opening: flying on is the cure
-            t_in = max(conflict.t_in_s, 0.0)
-            t_out = max(conflict.t_cpa_s + (conflict.t_cpa_s - t_in), t_in)
+        p_int = np.array([i.p_m for i in intruders], dtype=float)
+        v_int = np.array([i.v_mps for i in intruders], dtype=float)
+        found = detect_many(
+            p_own, v_own, p_int, v_int, radius_m=radius_m, lookahead_s=self.config.lookahead_s
+        )
+        conflicts = []
+        for k in np.flatnonzero(found.conflict):
+            intruder = intruders[k]
+            if found.los[k] and float((p_int[k] - p_own) @ (v_int[k] - v_own)) >= 0.0:
+                continue  # inside the radius but already opening: flying on is the cure
+            t_in = max(float(found.t_in_s[k]), 0.0)
+            t_out = max(float(found.t_out_s[k]), t_in)
             if not vertical_conflict(
                 alt_own_m,
                 vz_own_mps,
@@ -139,10 +134,15 @@ class Guidance:
                 t_window_s=(t_in, t_out),
             ):
                 continue
-            found.append(
-                ConflictInfo(intruder.icao, conflict.t_cpa_s, conflict.miss_m, conflict.los)
+            conflicts.append(
+                ConflictInfo(
+                    intruder.icao,
+                    float(found.t_cpa_s[k]),
+                    float(found.miss_m[k]),
+                    bool(found.los[k]),
+                )
             )
-        return found
+        return conflicts
 
     def decide(
         self,

@@ -63,6 +63,36 @@ REJECT_REASONS = (
 )
 
 
+def velocity_components_kt(gs_kt: int, trk_deg: float, *, step_kt: int) -> tuple[float, float]:
+    """The east and north components of a ground velocity, from pyModeS's output.
+
+    On the air the components are whole multiples of `step_kt` (1 kt, or 4 kt
+    supersonic); pyModeS reports the track exactly (atan2 of the two) but the
+    ground speed truncated to whole knots, which alone would lose up to 1 kt.
+    The one multiple-of-step pair with that track and that truncated speed is
+    found among the few candidates; if none fits (not a frame we would
+    expect), the speed is taken as gs + 0.5 kt, the middle of its interval.
+    """
+    trk_rad = math.radians(trk_deg)
+    sin_t, cos_t = math.sin(trk_rad), math.cos(trk_rad)
+    along_east = abs(sin_t) >= abs(cos_t)
+    major = sin_t if along_east else cos_t
+    ratio = (cos_t / sin_t) if along_east else (sin_t / cos_t)
+    low = math.floor(gs_kt * abs(major) / step_kt) - 1
+    high = math.ceil((gs_kt + 1) * abs(major) / step_kt) + 1
+    for n in range(max(low, 0), high + 1):
+        a = math.copysign(n * step_kt, major)
+        b = round(a * ratio / step_kt) * step_kt
+        east, north = (a, b) if along_east else (b, a)
+        if (
+            int(math.hypot(east, north)) == gs_kt
+            and abs(math.degrees(math.atan2(east, north)) % 360.0 - trk_deg % 360.0) < 1e-6
+        ):
+            return float(east), float(north)
+    speed = gs_kt + 0.5
+    return speed * sin_t, speed * cos_t
+
+
 @dataclass(frozen=True)
 class PositionReport:
     icao: int
@@ -217,19 +247,18 @@ class Receiver:
         self, icao: int, aircraft: _Aircraft, msg: dict[str, object], t_s: float
     ) -> tuple[Report | None, str]:
         gs_kt, trk_deg, vrate = msg.get("groundspeed"), msg.get("track"), msg.get("vertical_rate")
-        if msg.get("subtype") not in (1, 2) or gs_kt is None or trk_deg is None:
+        subtype = msg.get("subtype")
+        if subtype not in (1, 2) or gs_kt is None or trk_deg is None:
             return None, "velocity_subtype"
-        gs_mps = float(gs_kt) * KT_TO_MPS  # type: ignore[arg-type]
-        trk_rad = math.radians(float(trk_deg))  # type: ignore[arg-type]
+        east_kt, north_kt = velocity_components_kt(
+            int(gs_kt),  # type: ignore[call-overload]
+            float(trk_deg),  # type: ignore[arg-type]
+            step_kt=1 if subtype == 1 else 4,
+        )
         vz_mps = float(vrate) * FPM_TO_MPS if vrate is not None else 0.0  # type: ignore[arg-type]
         aircraft.last_t_s = t_s
         self.stats.decoded["velocity"] += 1
-        return (
-            VelocityReport(
-                icao, t_s, gs_mps * math.sin(trk_rad), gs_mps * math.cos(trk_rad), vz_mps
-            ),
-            "",
-        )
+        return VelocityReport(icao, t_s, east_kt * KT_TO_MPS, north_kt * KT_TO_MPS, vz_mps), ""
 
     def _position(
         self, icao: int, aircraft: _Aircraft, msg: dict[str, object], t_s: float

@@ -632,6 +632,29 @@ class Track:
         x, P = self._filter.peek(t_s - self._t_s)
         return self._estimate(t_s, x, P)
 
+    def straight_at(
+        self, t_s: float
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """Position (3,) and velocity (3,) at ``t_s``, extrapolated in a straight line.
+
+        What conflict detection uses: the velocity-obstacle test assumes straight
+        flight anyway, this is a handful of float operations per track (no sigma
+        points), and it does not shrink toward the unscented mean over a coast.
+        """
+        x = self._filter.x
+        pi, vi = (
+            (CV_POSITION_INDEX, CV_VELOCITY_INDEX)
+            if self.filter_name == "kf"
+            else (
+                CT_POSITION_INDEX,
+                CT_VELOCITY_INDEX,
+            )
+        )
+        dt = t_s - self._t_s
+        v = (float(x[vi[0]]), float(x[vi[1]]), float(x[vi[2]]))
+        p = (float(x[pi[0]]) + v[0] * dt, float(x[pi[1]]) + v[1] * dt, float(x[pi[2]]) + v[2] * dt)
+        return p, v
+
     # --------------------------------------------------------------------- updates
 
     def update_position(self, t_s: float, p_m: ArrayLike, R: ArrayLike | None = None) -> bool:
@@ -937,6 +960,12 @@ class Tracker:
         ]:
             del self._velocity_hints[icao]
         return dropped
+
+    def straight_states(
+        self, t_s: float
+    ) -> dict[int, tuple[tuple[float, float, float], tuple[float, float, float]]]:
+        """Every live track's (position, velocity) at ``t_s``, see :meth:`Track.straight_at`."""
+        return {icao: track.straight_at(t_s) for icao, track in self._tracks.items()}
 
     def estimates(self, t_s: float) -> dict[int, TrackEstimate]:
         """Every live track predicted to ``t_s`` (the filters are not changed)."""

@@ -1,0 +1,67 @@
+import math
+
+import pytest
+
+from broadcaster.geo import (
+    GeoOrigin,
+    enu_to_geodetic,
+    geodetic_to_enu,
+    geodetic_to_plane,
+    plane_to_geodetic,
+)
+from broadcaster.keys import FrameMeta, RunKeys, validate_name
+
+
+def test_every_key_carries_the_run_id_and_classifies_back():
+    keys = RunKeys("ring8-1a2b")
+    cases = {
+        keys.adsb(0x4840D6): ("adsb", "4840D6"),
+        keys.sync("uav3"): ("sync", "uav3"),
+        keys.hello("runner"): ("hello", "runner"),
+        keys.ctl: ("ctl", ""),
+        keys.truth("uav3"): ("truth", "uav3"),
+        keys.event("uav3"): ("event", "uav3"),
+        keys.alive("uav3"): ("alive", "uav3"),
+    }
+    for key, expected in cases.items():
+        assert key.startswith("uavsim/ring8-1a2b/")
+        assert keys.classify(key) == expected
+    assert RunKeys("other").classify(keys.adsb(1)) == ("", "")
+
+
+def test_frame_meta_round_trips():
+    meta = FrameMeta(123.456789, 2**40 + 3, 1234)
+    assert FrameMeta.unpack(meta.pack()) == meta
+
+
+@pytest.mark.parametrize("bad", ["", "a/b", "a*", "x" * 65, "sp ace"])
+def test_names_that_would_break_key_expressions_are_refused(bad):
+    with pytest.raises(ValueError, match="run"):
+        validate_name("run", bad)
+
+
+@pytest.mark.parametrize(
+    "x, y", [(0.0, 0.0), (1000.0, -2000.0), (150_000.0, 80_000.0), (-300_000.0, 10.0)]
+)
+def test_plane_round_trip_is_below_a_millimetre(x, y):
+    origin = GeoOrigin(52.0, 4.0, 0.0)
+    lat, lon = plane_to_geodetic(x, y, origin)
+    x2, y2 = geodetic_to_plane(lat, lon, origin)
+    assert math.hypot(x2 - x, y2 - y) < 1e-3
+
+
+def test_enu_round_trip_and_antimeridian_wrap():
+    origin = GeoOrigin(-10.0, 179.99, 100.0)
+    lat, lon, alt = enu_to_geodetic(5000.0, 0.0, 50.0, origin)
+    assert -180.0 <= lon < 180.0 and lon < 0.0  # crossed the antimeridian eastward
+    e, n, u = geodetic_to_enu(lat, lon, alt, origin)
+    assert math.isclose(e, 5000.0, abs_tol=1e-6) and math.isclose(n, 0.0, abs_tol=1e-6)
+    assert math.isclose(u, 50.0, abs_tol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "lat, lon, field", [(91.0, 0.0, "lat_deg"), (0.0, 181.0, "lon_deg"), (math.nan, 0.0, "lat_deg")]
+)
+def test_bad_origin_names_the_field_and_range(lat, lon, field):
+    with pytest.raises(ValueError, match=field):
+        GeoOrigin(lat, lon)
