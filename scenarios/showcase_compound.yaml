@@ -16,16 +16,20 @@
 #                  normalised cost; with the full 45 deg, any dv from +12.4 to +28 m/s
 #                  works, and no left turn within 45 deg works at any dv.
 # So COMPOUND is selected. The compound solutions form a narrow band (the paper-cost
-# optimum sits at its tip), so the manoeuvre is tight; the run shows whether the UAV's
-# 3 deg/s turn and 2 m/s^2 acceleration keep the separation. The strategy stays
-# compound if the resolution comes up to 40 s later. Ideal ADS-B.
+# optimum sits at its tip), so the manoeuvre is tight. The strategy stays compound if
+# the resolution comes up to 40 s later. Ideal ADS-B.
 # Checked in tests/scenarios/test_library.py.
+# Measured end to end (`uavsim run showcase_compound`, commit b8639fd): one resolution at
+# t = 1.5 s, compound, +10.6 m/s and +35.3 deg; minimum separation 10.96 km at t = 402 s.
+# On the resolved velocity the UAV flies nearly parallel to the intruder (relative speed
+# about 80 m/s), so the closest approach comes late and the manoeuvre is held until
+# about t = 480 s; the goal is reached at 805.5 s, hence the 900 s duration.
 name: showcase_compound
 description: >-
   Late detection of a faster intruder on a 60 deg crossing: neither 28 m/s nor 45 deg
   alone helps, speeding up and turning right together does: compound.
 seed: 604
-duration_s: 500
+duration_s: 900
 step_s: 0.5
 separation: {horizontal_m: 10000}
 detection: {lookahead_s: 300}

@@ -13,6 +13,8 @@
 #                  of the air also ask).
 # Expected run: the UAV turns right by about 8 deg around t = 30 s, passes, then flies
 # direct to its goal. Ideal ADS-B. Checked in tests/scenarios/test_library.py.
+# Measured end to end (`uavsim run showcase_heading`, commit b8639fd): one resolution at
+# t = 30.0 s, heading, +8.1 deg; minimum separation 11.0 km; goal reached at 524.5 s.
 name: showcase_heading
 description: >-
   Near head-on (2 km offset); no speed change within 28 m/s helps, a right turn of

@@ -12,6 +12,9 @@
 # up: if both turned instantly at t = 29.9 s the miss distance would be 20.0 km instead
 # of 11 km (each resolves as if the other held its course). Ideal ADS-B.
 # Checked in tests/scenarios/test_library.py.
+# Measured end to end (`uavsim run showcase_heading_pair`, commit b8639fd): at t = 30.0 s
+# uav_a heading +8.1 deg, uav_b heading +9.5 deg; minimum separation 18.7 km; goals
+# reached at 524 s and 543 s.
 name: showcase_heading_pair
 description: >-
   Two cooperative UAVs nearly head-on (2 km offset): both select heading, both turn

@@ -12,6 +12,8 @@
 # Expected run: the UAV slows by about 18 m/s around t = 30 s, lets the intruder pass
 # ahead, and then flies on to its goal. Ideal ADS-B (no loss, latency or noise), so the
 # strategy is the geometry's, not the channel's. Checked in tests/scenarios/test_library.py.
+# Measured end to end (`uavsim run showcase_speed`, commit b8639fd): one resolution at
+# t = 30.5 s, speed, dv = -17.7 m/s; minimum separation 10.9 km; goal reached at 546 s.
 name: showcase_speed
 description: >-
   90 deg crossing, intruder passes ahead with a 7 km miss; slowing by about 18 m/s
