@@ -474,10 +474,13 @@ class _Problem:
     def _pick(
         dv: FloatArray, dh: FloatArray, key: FloatArray, quantum: float
     ) -> tuple[float, float] | None:
-        """Smallest key; keys within ``quantum`` tie, then the right turn, then the faster."""
+        """Smallest key; keys within ``quantum`` tie, then the right turn, then the faster,
+        then the smaller changes."""
         if len(dv) == 0:
             return None
-        order = np.lexsort((-dv, -dh, np.round(key / quantum)))
+        right = -np.sign(np.round(dh / 1e-9))  # ignore signs of numerically zero changes
+        faster = -np.sign(np.round(dv / 1e-6))
+        order = np.lexsort((np.abs(dh), np.abs(dv), faster, right, np.round(key / quantum)))
         j = int(order[0])
         return float(dv[j]), float(dh[j])
 
