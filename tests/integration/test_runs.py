@@ -1,0 +1,234 @@
+"""Whole runs: `uavsim run` starts real agent processes that talk real Zenoh on loopback."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyModeS
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+SCENARIOS = REPO / "scenarios"
+AVR_LINE = re.compile(r"^@[0-9A-F]{12}[0-9A-F]{28};$")
+
+
+def uavsim(*args: str, timeout_s: float = 600.0) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "scenarios.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout_s,
+        cwd=REPO,
+    )
+
+
+def summary_of(out: Path) -> dict:
+    return json.loads((out / "summary.json").read_text())
+
+
+def first_strategies(summary: dict) -> dict[str, str]:
+    return {
+        aircraft_id: a["resolutions"][0]["strategy"]
+        for aircraft_id, a in summary["aircraft"].items()
+        if a["resolutions"]
+    }
+
+
+@pytest.fixture(scope="module")
+def head_on_run(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> tuple[subprocess.CompletedProcess[str], Path]:
+    out = tmp_path_factory.mktemp("head_on")
+    return uavsim("run", str(SCENARIOS / "head_on.yaml"), "--out", str(out)), out
+
+
+def test_head_on_pair_resolves_with_no_los(head_on_run):
+    proc, out = head_on_run
+    assert proc.returncode == 0, proc.stderr
+    summary = summary_of(out)
+    assert summary["los_count"] == 0
+    assert summary["min_separation_m"] > 1000.0
+    assert summary["faults"] == []
+    for aircraft_id in ("west", "east"):
+        a = summary["aircraft"][aircraft_id]
+        assert a["arrived"], aircraft_id
+        assert [r["strategy"] for r in a["resolutions"]][:1] == ["heading"]
+        assert (
+            a["conflicts"]
+            and a["conflicts"][0]["intruder"]
+            == summary["aircraft"]["east" if aircraft_id == "west" else "west"]["icao"]
+        )
+    # the agents heard each other only over ADS-B, and decoded what they heard
+    assert summary["adsb"]["sent"] > 1000
+    assert summary["adsb"]["decoded"] > 0.9 * summary["adsb"]["delivered"]
+    assert summary["tracking"]["position_rmse_m"] < 30.0
+    # the summary table is on the terminal
+    assert "west" in proc.stdout and "loss of separation" in proc.stdout
+
+
+def test_head_on_run_writes_every_record(head_on_run):
+    _, out = head_on_run
+    for name in (
+        "summary.json",
+        "trajectories.csv",
+        "events.jsonl",
+        "adsb.log",
+        "trajectories.png",
+        "separation.png",
+    ):
+        assert (out / name).stat().st_size > 0, name
+    lines = (out / "adsb.log").read_text().splitlines()
+    assert lines and all(AVR_LINE.match(line) for line in lines)
+    # every logged frame is a CRC-valid DF17 squitter of one of the two UAVs
+    icaos = {a["icao"] for a in summary_of(out)["aircraft"].values()}
+    for line in lines[:: max(len(lines) // 200, 1)]:
+        msg = pyModeS.decode(line[13:41])
+        assert msg["df"] == 17 and msg["crc_valid"] and msg["icao"] in icaos
+    kinds = {json.loads(line)["kind"] for line in (out / "events.jsonl").read_text().splitlines()}
+    assert {"track_started", "conflict_detected", "resolution", "arrived"} <= kinds
+    header = (out / "trajectories.csv").read_text().splitlines()[0]
+    assert header.startswith("t_s,id,kind,x_m,y_m")
+
+
+@pytest.mark.parametrize("strategy", ["speed", "heading", "compound"])
+def test_each_showcase_selects_its_strategy(strategy, tmp_path):
+    out = tmp_path / strategy
+    proc = uavsim("run", str(SCENARIOS / f"showcase_{strategy}.yaml"), "--out", str(out), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    summary = summary_of(out)
+    assert first_strategies(summary) == {"uav": strategy}
+    assert summary["los_count"] == 0
+
+
+@pytest.mark.slow
+def test_ring8_ends_with_no_los(tmp_path):
+    proc = uavsim("run", str(SCENARIOS / "ring8.yaml"), "--out", str(tmp_path), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    summary = summary_of(tmp_path)
+    assert summary["los_count"] == 0
+    assert len(summary["aircraft"]) == 8
+    assert all(a["resolutions"] for a in summary["aircraft"].values())
+
+
+def _strip_wall(summary: dict) -> dict:
+    summary = dict(summary)
+    summary.pop("wall_time_s")
+    return summary
+
+
+@pytest.mark.slow
+def test_lockstep_runs_are_identical_with_the_other_core_busy(tmp_path, head_on_run):
+    _, first = head_on_run
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        second = tmp_path / "again"
+        proc = uavsim("run", str(SCENARIOS / "head_on.yaml"), "--out", str(second), "--quiet")
+    finally:
+        busy.kill()
+        busy.wait()
+    assert proc.returncode == 0, proc.stderr
+    for name in ("trajectories.csv", "events.jsonl", "adsb.log", "tracks.csv"):
+        assert (first / name).read_bytes() == (second / name).read_bytes(), name
+    assert _strip_wall(summary_of(first)) == _strip_wall(summary_of(second))
+
+
+def _agent_pids(out: Path, agent_id: str) -> list[int]:
+    """Pids of the agent processes of this run (found by their command lines)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            argv = (entry / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if str(out / "scenario.json").encode() in argv and b"--id" in argv:
+            if argv[argv.index(b"--id") + 1] == agent_id.encode():
+                pids.append(int(entry.name))
+    return pids
+
+
+def test_agent_killed_mid_run_gives_exit_3_and_keeps_the_records(tmp_path):
+    out = tmp_path / "killed"
+    runner = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "scenarios.cli",
+            "run",
+            str(SCENARIOS / "head_on.yaml"),
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        journal = out / "journal.jsonl"
+        deadline = time.monotonic() + 120
+        killed_at_s = None
+        while time.monotonic() < deadline and killed_at_s is None:
+            time.sleep(0.5)
+            if journal.exists() and '"t_s":60.' in journal.read_text():
+                pids = _agent_pids(out, "east")
+                assert pids
+                for pid in pids:
+                    os.kill(pid, signal.SIGKILL)
+                killed_at_s = time.monotonic()
+        assert killed_at_s is not None, "the run never got going"
+        _, stderr = runner.communicate(timeout=300)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+    assert runner.returncode == 3, stderr
+    summary = summary_of(out)
+    assert [(f["id"], f["kind"]) for f in summary["faults"]] == [("east", "died")]
+    rows = [line.split(",") for line in (out / "trajectories.csv").read_text().splitlines()[1:]]
+    east_t = [float(r[0]) for r in rows if r[1] == "east"]
+    west_t = [float(r[0]) for r in rows if r[1] == "west"]
+    # east's record up to the kill is kept; west flew on without it
+    assert east_t and min(east_t) == 0.0 and max(east_t) >= 50.0
+    assert max(west_t) > max(east_t)
+
+
+def test_invalid_scenario_is_exit_2_with_one_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        (SCENARIOS / "head_on.yaml").read_text().replace("speed_mps: 40", "speed_mps: -40", 1)
+    )
+    proc = uavsim("run", str(bad), "--out", str(tmp_path / "out"))
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "bad.yaml" in lines[0] and "speed_mps" in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_deaf_uavs_lose_separation_and_fail_on_los(tmp_path):
+    deaf = tmp_path / "deaf.yaml"
+    text = (SCENARIOS / "head_on.yaml").read_text().replace("name: head_on", "name: deaf")
+    deaf.write_text(text + "adsb: {loss: 1.0}\n")
+    proc = uavsim(
+        "run",
+        str(deaf),
+        "--out",
+        str(tmp_path / "out"),
+        "--quiet",
+        "--fail-on-los",
+        "--duration-s",
+        "200",
+    )
+    assert proc.returncode == 1, proc.stderr
+    summary = summary_of(tmp_path / "out")
+    assert summary["los_count"] == 1
+    assert summary["adsb"]["decoded"] == 0 and summary["adsb"]["lost"] > 0
