@@ -280,16 +280,6 @@ class Record:
 # --------------------------------------------------------------------------- formatting
 
 
-def _fmt(value: float, decimals: int) -> str:
-    """Fixed-point text of ``value``; ``-0.000`` becomes ``0.000``; NaN stays ``nan``."""
-    if not math.isfinite(value):
-        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    text = f"{value:.{decimals}f}"
-    if text.startswith("-") and float(text) == 0.0:
-        text = text[1:]
-    return text
-
-
 def jsonable(value: Any, decimals: int = 3) -> Any:
     """``value`` as plain JSON types: floats rounded to ``decimals``, NaN/inf as ``None``,
     ``-0.0`` as ``0.0``, tuples as lists, bytes as upper-case hex, numpy values unwrapped."""
@@ -319,31 +309,47 @@ def jsonable(value: Any, decimals: int = 3) -> Any:
 # --------------------------------------------------------------------------- trajectories
 
 
-def _truth_row(s: TruthSample) -> str:
-    return ",".join(
-        (
-            _fmt(s.t_s, 6),
-            s.id,
-            s.kind,
-            _fmt(s.x_m, 3),
-            _fmt(s.y_m, 3),
-            _fmt(s.alt_m, 3),
-            _fmt(s.vx_mps, 3),
-            _fmt(s.vy_mps, 3),
-            _fmt(s.vz_mps, 3),
-            _fmt(s.heading_deg, 3),
-            _fmt(s.speed_mps, 3),
-        )
-    )
+_NEGATIVE_ZERO_RE = re.compile(r"(^|,)-(0\.0+)(?=,|$)", re.M)
+_CSV_CHUNK_ROWS = 50_000
+_TRUTH_ROW = "%.6f,%s,%s,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n"
+_TRACK_ROW = "%.6f,%s,%s,%.3f,%.3f,%.3f,%.3f,%.3f\n"
+
+
+def _write_csv(
+    path: str | Path, header: tuple[str, ...], template: str, rows: list[tuple[Any, ...]]
+) -> None:
+    """Write pre-sorted value tuples with one ``%`` template per row, in chunks.
+
+    ``-0.000`` (a small negative rounded to zero) is written as ``0.000`` so that
+    the sign of a rounding residue never makes two equal runs differ.
+    """
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        f.write(",".join(header) + "\n")
+        for start in range(0, len(rows), _CSV_CHUNK_ROWS):
+            text = "".join(template % row for row in rows[start : start + _CSV_CHUNK_ROWS])
+            f.write(_NEGATIVE_ZERO_RE.sub(r"\1\2", text))
 
 
 def write_trajectories_csv(path: str | Path, truth: Iterable[TruthSample]) -> None:
     """Write truth samples to ``path`` (format in the module docstring)."""
-    rows = sorted(truth, key=lambda s: (round(s.t_s * 1e6), s.id))
-    with open(path, "w", encoding="utf-8", newline="") as f:
-        f.write(",".join(TRAJECTORIES_HEADER) + "\n")
-        for s in rows:
-            f.write(_truth_row(s) + "\n")
+    rows = [
+        (
+            s.t_s,
+            s.id,
+            s.kind,
+            s.x_m,
+            s.y_m,
+            s.alt_m,
+            s.vx_mps,
+            s.vy_mps,
+            s.vz_mps,
+            s.heading_deg,
+            s.speed_mps,
+        )
+        for s in truth
+    ]
+    rows.sort(key=lambda r: (round(r[0] * 1e6), r[1]))
+    _write_csv(path, TRAJECTORIES_HEADER, _TRUTH_ROW, rows)
 
 
 def _read_csv(path: str | Path, header: tuple[str, ...]) -> Iterator[list[str]]:
@@ -377,25 +383,12 @@ def read_trajectories_csv(path: str | Path) -> list[TruthSample]:
 
 def write_tracks_csv(path: str | Path, tracks: Iterable[TrackSample]) -> None:
     """Write track samples to ``path`` (format in the module docstring)."""
-    rows = sorted(tracks, key=lambda s: (round(s.t_s * 1e6), s.observer, s.target_icao))
-    with open(path, "w", encoding="utf-8", newline="") as f:
-        f.write(",".join(TRACKS_HEADER) + "\n")
-        for s in rows:
-            f.write(
-                ",".join(
-                    (
-                        _fmt(s.t_s, 6),
-                        s.observer,
-                        s.target_icao,
-                        _fmt(s.x_m, 3),
-                        _fmt(s.y_m, 3),
-                        _fmt(s.alt_m, 3),
-                        _fmt(s.vx_mps, 3),
-                        _fmt(s.vy_mps, 3),
-                    )
-                )
-                + "\n"
-            )
+    rows = [
+        (s.t_s, s.observer, s.target_icao, s.x_m, s.y_m, s.alt_m, s.vx_mps, s.vy_mps)
+        for s in tracks
+    ]
+    rows.sort(key=lambda r: (round(r[0] * 1e6), r[1], r[2]))
+    _write_csv(path, TRACKS_HEADER, _TRACK_ROW, rows)
 
 
 def read_tracks_csv(path: str | Path) -> list[TrackSample]:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -54,6 +54,7 @@ DPI = 120
 MAX_SEPARATION_PAIRS = 12  # separation.png shows the closest pairs only, and says so
 MAX_CIRCLE_PAIRS = 6  # protected circles for the closest pairs within 2 R
 _CIRCLE_RANGE_R = 2.0
+_BEST_LEGEND_POINTS = 50_000
 
 
 def write_summary_json(path: str | Path, summary: Mapping[str, Any]) -> None:
@@ -117,6 +118,12 @@ def _position_at(grid: TruthGrid, column: int, t_s: float) -> tuple[float, float
         return None
     t = grid.times_s[ok]
     return float(np.interp(t_s, t, xy[ok, 0])), float(np.interp(t_s, t, xy[ok, 1]))
+
+
+def _legend_loc(points: int) -> Literal["best", "upper right"]:
+    """``"best"`` costs time proportional to the points drawn (seconds for 600k);
+    past that a fixed corner is good enough."""
+    return "best" if points <= _BEST_LEGEND_POINTS else "upper right"
 
 
 def _empty_axes(ax: Axes, message: str) -> None:
@@ -278,7 +285,11 @@ def plot_trajectories(
     ax.set_ylabel("y north (km)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, lw=0.4, alpha=0.5)
-    ax.legend(fontsize=7 if len(g.ids) > 8 else 8, ncol=2 if len(g.ids) > 10 else 1, loc="best")
+    ax.legend(
+        fontsize=7 if len(g.ids) > 8 else 8,
+        ncol=2 if len(g.ids) > 10 else 1,
+        loc=_legend_loc(g.pos_m.shape[0] * g.pos_m.shape[1]),
+    )
     _save(fig, path)
 
 
@@ -400,10 +411,10 @@ def plot_separation(
                 Patch(color="grey", alpha=0.3, label="loss of separation"),
             ],
             fontsize=8,
-            loc="best",
+            loc=_legend_loc(len(g.times_s) * len(shown)),
         )
     else:
-        ax.legend(fontsize=8, loc="best")
+        ax.legend(fontsize=8, loc=_legend_loc(len(g.times_s) * len(shown)))
     low = min([*lows, r_km])
     high = max([*highs, r_km])
     if low > 0 and high / low > 30.0:
