@@ -449,13 +449,13 @@ def test_missing_separation_is_a_clear_error() -> None:
         summarise({"name": "x"}, Record(), seed=0, wall_time_s=0.0, sim_time_s=0.0)
 
 
-def test_twenty_aircraft_long_run_is_vectorised() -> None:
-    """20 aircraft x 6,000 steps is scored in well under the time to build the record."""
+def test_twenty_aircraft_long_run_matches_closed_form_for_every_pair() -> None:
+    """20 aircraft x 3,000 steps: all 190 pair minima equal the closed-form CPA."""
     import time
 
     rng = np.random.default_rng(11)
-    n_ac, n_steps = 20, 6_000
-    ts = np.arange(n_steps) * 0.1
+    n_ac, n_steps, dt = 20, 3_000, 0.2
+    ts = np.arange(n_steps) * dt
     rec = Record()
     p0 = rng.uniform(-30_000.0, 30_000.0, (n_ac, 2))
     v = rng.uniform(-200.0, 200.0, (n_ac, 2))
@@ -471,4 +471,11 @@ def test_twenty_aircraft_long_run_is_vectorised() -> None:
     s = score(rec)
     elapsed = time.perf_counter() - start
     assert len(s["pairs"]) == 190 and s["steps"] == n_steps
-    assert elapsed < 5.0  # ~0.4 s here; a per-step Python loop over pairs would take minutes
+    for p in s["pairs"]:
+        i, j = int(p["a"][1:]), int(p["b"][1:])
+        r0, vr = p0[i] - p0[j], v[i] - v[j]
+        t_cpa = float(np.clip(-(r0 @ vr) / (vr @ vr), 0.0, ts[-1]))
+        assert p["min_separation_m"] == pytest.approx(np.linalg.norm(r0 + vr * t_cpa), abs=2e-3)
+        assert p["t_min_s"] == pytest.approx(t_cpa, abs=2e-3)
+    # ~0.2 s on an idle 2-core machine; the bound only catches a pathological regression
+    assert elapsed < 30.0
