@@ -29,6 +29,7 @@ from scenarios.record import (
     read_trajectories_csv,
     write_adsb_log,
     write_events_jsonl,
+    write_tracks_csv,
     write_trajectories_csv,
 )
 from scenarios.report import format_table, write_outputs, write_summary_json
@@ -290,7 +291,11 @@ def test_plots_of_an_empty_run_still_write_files(tmp_path: Path) -> None:
 def test_load_record_round_trip_rescores_the_same(tmp_path: Path) -> None:
     rec = build_record()
     s = summary_of(rec)
-    write_outputs(tmp_path, SCENARIO, rec, s)
+    write_summary_json(tmp_path / "summary.json", s)  # what write_outputs writes, minus PNGs
+    write_trajectories_csv(tmp_path / "trajectories.csv", rec.truth)
+    write_tracks_csv(tmp_path / "tracks.csv", rec.tracks)
+    write_events_jsonl(tmp_path / "events.jsonl", rec.events)
+    write_adsb_log(tmp_path / "adsb.log", rec.adsb_log)
     again = load_record(tmp_path)
     assert again.icao_of == rec.icao_of and again.aircraft_kind == rec.aircraft_kind
     s2 = summary_of(again)
