@@ -62,6 +62,7 @@ differs between two identical runs.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -368,6 +369,13 @@ def _tracking(
         (column.get(id_of_icao.get(s.target_icao, ""), -1) for s in tracks), np.int64, n
     )
     keys = _time_key(np.fromiter((s.t_s for s in tracks), np.float64, n))
+    observers = np.array([s.observer for s in tracks], dtype=object)
+    icaos = np.array([s.target_icao for s in tracks], dtype=object)
+    # canonical order, so that float sums do not depend on arrival order
+    _, observer_code = np.unique(observers.astype(str), return_inverse=True)
+    _, icao_code = np.unique(icaos.astype(str), return_inverse=True)
+    order = np.lexsort((*est.T[::-1], icao_code.reshape(-1), observer_code.reshape(-1), keys))
+    est, target_col, keys, observers = est[order], target_col[order], keys[order], observers[order]
     row = np.searchsorted(grid.time_keys, keys)
     row_ok = row < len(grid.time_keys)
     row = np.where(row_ok, row, 0)
@@ -409,7 +417,6 @@ def _tracking(
 
     total = stats(ok)
     total["samples_skipped"] = int(n - ok.sum())
-    observers = np.array([s.observer for s in tracks], dtype=object)
     per_observer = {str(o): stats(ok & (observers == o)) for o in sorted(set(observers.tolist()))}
     return total, per_observer
 
@@ -515,7 +522,10 @@ def summarise(
     id_of_icao = {icao: aircraft_id for aircraft_id, icao in sorted(icao_of.items())}
 
     # ---- events per aircraft
-    events = sorted(record.events, key=lambda e: (e.t_s, e.id, e.kind))
+    events = sorted(
+        record.events,
+        key=lambda e: (e.t_s, e.id, e.kind, json.dumps(jsonable(e.data, 6), sort_keys=True)),
+    )
     conflicts: dict[str, list[dict[str, Any]]] = {i: [] for i in ids}
     resolutions: dict[str, list[dict[str, Any]]] = {i: [] for i in ids}
     arrival: dict[str, float] = {}

@@ -374,6 +374,8 @@ def test_summary_is_independent_of_insertion_order() -> None:
     rec.add_track(TrackSample(3.0, "u2", "A00001", 240, 180, 500, 80, 60))
     rec.add_track(TrackSample(3.0, "u1", "A00002", 0, 50_060, 500, 0, 20))
     rec.add_adsb_stats(AdsbStats("u2", 1, 2, 3, 4, {"x": 1}))
+    for icao in ("C00001", "C00002", "C00003"):  # simultaneous conflicts with three intruders
+        rec.add_event(Event(60.0, "u2", "conflict_detected", {"intruder": icao, "miss_m": 1.0}))
     shuffled = Record(
         icao_of=dict(reversed(rec.icao_of.items())),
         aircraft_kind=dict(reversed(rec.aircraft_kind.items())),
@@ -384,8 +386,11 @@ def test_summary_is_independent_of_insertion_order() -> None:
         rnd.shuffle(items)
         getattr(shuffled, name).extend(items)
     a = json.dumps(score(rec, DOGLEG_SCENARIO), sort_keys=True)
-    b = json.dumps(score(shuffled, DOGLEG_SCENARIO), sort_keys=True)
-    assert a == b
+    for _ in range(3):
+        b = json.dumps(score(shuffled, DOGLEG_SCENARIO), sort_keys=True)
+        assert a == b
+        rnd.shuffle(shuffled.events)
+        rnd.shuffle(shuffled.tracks)
 
 
 def test_required_keys_and_rounding() -> None:
