@@ -10,14 +10,20 @@ half-angle ``beta_i = asin(R / d_i)``; its two edges are the rays
 ``v_int_i + t * rot(D_i/d_i, +-beta_i)``, t >= 0. With a finite look-ahead T the cone is
 truncated exactly as ``detect`` truncates it (entry time t_in < T): the part near the apex
 is cut off by the circle of radius R/T centred on ``v_int_i + D_i/T`` (the set stays
-convex). An intruder already closer than R (loss of separation) forbids every velocity that
-still closes on it, the open half-plane ``D_i . (w - v_int_i) > 0``: a resolution cannot
-undo a loss of separation, it can only stop the range from shrinking.
+convex). A consequence worth knowing: a slow-down can leave a truncated cone by pushing the
+entry exactly to the horizon, and the conflict then comes back at the next ticks (BlueSky
+has the same property); a caller that dislikes this resolves with a longer look-ahead than
+it detects with. An intruder already closer than R (loss of separation) forbids every
+velocity that still closes on it, the open half-plane ``D_i . (w - v_int_i) > 0``: a
+resolution cannot undo a loss of separation, it can only stop the range from shrinking.
 
 R here is the resolution radius ``radius_m * margin``. Every intruder passed in
 constrains the new velocity (the union of all cones is avoided, so a manoeuvre never
 steers into a new conflict); the ones in conflict now are listed in
-``Advisory.conflict_indices`` and resolution is needed only if at least one of them is.
+``Advisory.conflict_indices`` and resolution is needed only if at least one of them is (an
+intruder inside R counts only while the range still shrinks). For the 3-D case see
+:func:`uav_agent.vo.detect_3d`: the caller passes the intruders that are not vertically
+separated over the look-ahead.
 
 The manoeuvre is ``w = (s + dv) * u(h + dheading)`` with ``u(h) = (sin h, cos h)``, s and h
 the current ground speed and track (clockwise from north, so a positive dheading is a right
@@ -100,7 +106,8 @@ class Advisory:
         cost: the compound cost of (dv_mps, dheading_rad) in ``cost_kind``, whatever the
             strategy (0 for "none").
         cost_kind: "paper" or "normalised".
-        conflict_indices: indices of the intruders in conflict at the current velocity.
+        conflict_indices: indices of the intruders for which ``vo.detect`` reports a conflict
+            at the current velocity (loss of separation included, even when diverging).
         min_range_m: smallest predicted range to any intruder within the look-ahead when
             flying ``v_new_mps`` straight, m (inf without intruders).
     """
@@ -125,12 +132,6 @@ def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.asarray(a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1], dtype=np.float64)
-
-
-def _rot(vec: FloatArray, angle: float) -> FloatArray:
-    """Rotate counter-clockwise (x east, y north) by ``angle`` rad."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([vec[0] * c - vec[1] * s, vec[0] * s + vec[1] * c])
 
 
 class _Problem:
@@ -180,8 +181,9 @@ class _Problem:
     def velocity(self, dv: FloatArray, dh: FloatArray) -> FloatArray:
         speed = self.s + dv
         heading = self.h + dh
-        out = np.empty((*np.broadcast_shapes(np.shape(speed), np.shape(heading)), 2))
-        out[..., 0] = speed * np.sin(heading)
+        x = speed * np.sin(heading)
+        out = np.empty((*np.shape(x), 2))
+        out[..., 0] = x
         out[..., 1] = speed * np.cos(heading)
         return out
 
@@ -224,70 +226,80 @@ class _Problem:
     # --- curves --------------------------------------------------------------------------
 
     def _build_curves(self) -> None:
+        """Obstacle, box and kink curves as arrays (lines P + t E, circles C + rho e^(i psi))."""
         if self._curves_built:
             return
         self._curves_built = True
-        lines: list[tuple[FloatArray, FloatArray, float, float, int, int]] = []
-        circles: list[tuple[FloatArray, float, int, int]] = []
-        # explicit points on obstacle curves: (x, y, line or -1, param, circle or -1, param)
-        tangents: list[tuple[float, float, int, float, int, float]] = []
         r_hair = self.R * (1.0 + _HAIR)
-        for i in range(len(self.D)):
-            D = self.D[i]
-            vi = self.V[i]
-            d = float(self.d[i])
-            if d == 0.0:
-                continue  # coincident: every motion opens the range, nothing to forbid
-            u = D / d
-            if self.los[i]:
-                shift = _HAIR * self.scale
-                lines.append(
-                    (vi - shift * u, np.array([-u[1], u[0]]), -math.inf, math.inf, _BOUND, i)
-                )
-                continue
-            beta = math.asin(min(r_hair / d, 1.0))
-            edges = []
-            for sign in (1.0, -1.0):
-                e = _rot(u, sign * beta)
-                edges.append((len(lines), e))
-                lines.append((vi.copy(), e, 0.0, math.inf, _BOUND, i))
-            if math.isfinite(self.T):
-                centre = vi + D / self.T
-                ci = len(circles)
-                circles.append((centre, r_hair / self.T, _BOUND, i))
-                for li, e in edges:
-                    t_touch = float(np.dot(D / self.T, e))
-                    foot = vi + t_touch * e
-                    psi = math.atan2(foot[1] - centre[1], foot[0] - centre[0])
-                    tangents.append((float(foot[0]), float(foot[1]), li, t_touch, ci, psi))
+        present = self.d > 0.0  # coincident: every motion opens the range, nothing to forbid
+        cone = np.flatnonzero(present & ~self.los)
+        half = np.flatnonzero(present & self.los)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            U = self.D / self.d[:, None]
+        # cone edges: the line of sight rotated by +-beta, from the apex v_int
+        Uc, Vc, Dc = U[cone], self.V[cone], self.D[cone]
+        beta = np.arcsin(np.minimum(r_hair / self.d[cone], 1.0))
+        cb, sb = np.cos(beta)[:, None], np.sin(beta)[:, None]
+        perp = np.stack([-Uc[:, 1], Uc[:, 0]], axis=-1)  # U rotated +90 deg (counter-clockwise)
+        E_edges = np.concatenate([Uc * cb + perp * sb, Uc * cb - perp * sb])
+        P_edges = np.concatenate([Vc, Vc])
+        # half-planes of the intruders inside R: D . (w - v_int) = -hair
+        Uh = U[half]
+        P_half = self.V[half] - _HAIR * self.scale * Uh
+        E_half = np.stack([-Uh[:, 1], Uh[:, 0]], axis=-1)
+        nb = 2 * len(cone) + len(half)
+        heads = self.h + np.array([self.dh_max, -self.dh_max, 0.0])
+        E_origin = np.stack([np.sin(heads), np.cos(heads)], axis=-1)
+        self.kray = nb + 2
+        self.LP = np.concatenate([P_edges, P_half, np.zeros((3, 2))])
+        self.LE = np.concatenate([E_edges, E_half, E_origin])
+        inf = math.inf
+        self.Llo = np.concatenate([np.zeros(2 * len(cone)), np.full(len(half), -inf), np.zeros(3)])
+        self.Lhi = np.full(nb + 3, inf)
+        self.Lrole = np.array([_BOUND] * nb + [_BOX, _BOX, _KRAY])
+        self.Lowner = np.concatenate([cone, cone, half, [-1, -1, -1]]).astype(int)
+
+        centres: list[FloatArray] = []
+        radii: list[float] = []
+        roles: list[int] = []
+        owners: list[int] = []
+        tangents = np.zeros((0, 6))
+        if math.isfinite(self.T) and len(cone):
+            # truncation arcs, and where each edge touches its own arc
+            C1 = Vc + Dc / self.T
+            centres.extend(C1)
+            radii.extend([r_hair / self.T] * len(cone))
+            roles.extend([_BOUND] * len(cone))
+            owners.extend(cone.tolist())
+            C2 = np.concatenate([C1, C1])
+            t_touch = _dot(np.concatenate([Dc, Dc]) / self.T, E_edges)
+            foot = P_edges + t_touch[:, None] * E_edges
+            psi = np.arctan2(foot[:, 1] - C2[:, 1], foot[:, 0] - C2[:, 0])
+            line_id = np.arange(2 * len(cone), dtype=float)
+            circle_id = np.concatenate([np.arange(len(cone)), np.arange(len(cone))]).astype(float)
+            tangents = np.column_stack([foot, line_id, t_touch, circle_id, psi])
         origin = np.zeros(2)
-        for sign in (1.0, -1.0):
-            heading = self.h + sign * self.dh_max
-            lines.append(
-                (origin, np.array([math.sin(heading), math.cos(heading)]), 0.0, math.inf, _BOX, -1)
-            )
-        circles.append((origin, self.s + self.dv_hi, _BOX, -1))
+        centres.append(origin)
+        radii.append(self.s + self.dv_hi)
+        roles.append(_BOX)
+        owners.append(-1)
         if self.s + self.dv_lo > 0.0:
-            circles.append((origin, self.s + self.dv_lo, _BOX, -1))
-        self.kray = len(lines)
-        lines.append(
-            (origin, np.array([math.sin(self.h), math.cos(self.h)]), 0.0, math.inf, _KRAY, -1)
-        )
+            centres.append(origin)
+            radii.append(self.s + self.dv_lo)
+            roles.append(_BOX)
+            owners.append(-1)
         self.kcirc = -1
         if self.s > 0.0:
-            self.kcirc = len(circles)
-            circles.append((origin, self.s, _KCIRC, -1))
-        self.LP = np.array([ln[0] for ln in lines]).reshape(-1, 2)
-        self.LE = np.array([ln[1] for ln in lines]).reshape(-1, 2)
-        self.Llo = np.array([ln[2] for ln in lines])
-        self.Lhi = np.array([ln[3] for ln in lines])
-        self.Lrole = np.array([ln[4] for ln in lines], dtype=int)
-        self.Lowner = np.array([ln[5] for ln in lines], dtype=int)
-        self.CC = np.array([c[0] for c in circles]).reshape(-1, 2)
-        self.Cr = np.array([c[1] for c in circles])
-        self.Crole = np.array([c[2] for c in circles], dtype=int)
-        self.Cowner = np.array([c[3] for c in circles], dtype=int)
-        self.tangents = np.array(tangents).reshape(-1, 6)
+            self.kcirc = len(radii)
+            centres.append(origin)
+            radii.append(self.s)
+            roles.append(_KCIRC)
+            owners.append(-1)
+        self.CC = np.array(centres).reshape(-1, 2)
+        self.Cr = np.array(radii)
+        self.Crole = np.array(roles, dtype=int)
+        self.Cowner = np.array(owners, dtype=int)
+        self.tangents = tangents
 
     # --- intersections (vectorised over pairs) -------------------------------------------
 
@@ -362,8 +374,15 @@ class _Problem:
 
     # --- strategies -----------------------------------------------------------------------
 
-    def current_feasible(self) -> bool:
-        return bool(self.feasible(self.velocity(np.zeros(1), np.zeros(1)))[0])
+    def min_range(self, W: FloatArray) -> FloatArray:
+        """(m,) smallest predicted range to any intruder within the look-ahead, m."""
+        rel = W[:, None, :] - self.V[None, :, :]
+        vv = _dot(rel, rel)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(vv > 0.0, _dot(self.D[None, :, :], rel) / vv, 0.0)
+        t = np.minimum(np.maximum(t, 0.0), self.T)
+        miss = self.D[None, :, :] - rel * t[..., None]
+        return np.asarray(np.hypot(miss[..., 0], miss[..., 1]).min(axis=1), dtype=np.float64)
 
     def speed(self) -> tuple[float, float] | None:
         self._build_curves()
@@ -590,13 +609,7 @@ class _Problem:
         quantum = 1e-9 * self.R
 
         def score(dv: FloatArray, dh: FloatArray) -> FloatArray:
-            rel = self.velocity(dv, dh)[:, None, :] - self.V[None, :, :]
-            vv = _dot(rel, rel)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = np.where(vv > 0.0, _dot(self.D[None, :, :], rel) / vv, 0.0)
-            t = np.minimum(np.maximum(t, 0.0), self.T)
-            miss = self.D[None, :, :] - rel * t[..., None]
-            return np.asarray(np.hypot(miss[..., 0], miss[..., 1]).min(axis=1), dtype=np.float64)
+            return self.min_range(self.velocity(dv, dh))
 
         def best(dv: FloatArray, dh: FloatArray) -> tuple[float, float, float]:
             sc = score(dv, dh)
@@ -707,9 +720,7 @@ def resolve(
         else:
             w = problem.velocity(np.array(dv), np.array(dh))
             c = float(problem.cost(np.array(dv), np.array(dh)))
-            rmin = float(
-                vo.min_range_m(np.zeros(2), w, problem.D, V, lookahead_s=lookahead_s).min()
-            )
+            rmin = float(problem.min_range(w[None, :])[0])
             indices = conflicts
         if strategy == "none":
             w = v_own.copy()
@@ -740,9 +751,11 @@ def resolve(
         k2=k2,
         cost=cost,
     )
-    now, _ = vo._mask(problem.D, v_own[None, :] - V, r_res, lookahead_s)
+    rel_now = v_own[None, :] - V
+    now, los = vo._mask(problem.D, rel_now, r_res, lookahead_s)
     conflicts = tuple(int(i) for i in np.flatnonzero(now))
-    if problem.current_feasible():
+    closing = _dot(problem.D, rel_now) > 0.0
+    if not np.any(np.where(los, closing, now)):
         return advisory("none", 0.0, 0.0, problem)
     for strategy in order:
         solution = getattr(problem, strategy)()
