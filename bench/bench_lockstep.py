@@ -1,0 +1,98 @@
+"""Lockstep speed: simulated seconds per wall second of whole distributed runs.
+
+For each scenario it runs `uavsim run` (real processes, real Zenoh on loopback,
+the lockstep clock) and, in the same invocation, the baseline: the same agent
+cores driven in one process with frames handed over directly (no Zenoh, no
+processes, the same per-step work). The ratio distributed / in-process says
+what the distribution costs on this machine, independent of how fast the
+machine is today; simulated / wall says how far ahead of real time it runs.
+
+    python bench/bench_lockstep.py [--scenarios paper_heading ring8] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from scenarios.schema import load_scenario, scenario_to_dict  # noqa: E402
+from traffic_gen.process import traffic_core_from_scenario  # noqa: E402
+from uav_agent.core import AgentCore  # noqa: E402
+from uav_agent.process import agent_config_from_scenario  # noqa: E402
+
+
+def in_process(scenario_path: Path) -> tuple[float, float, int]:
+    """Drive every core of the scenario in this process: (sim s, wall s, steps)."""
+    scenario = scenario_to_dict(load_scenario(scenario_path))
+    agents = [AgentCore(agent_config_from_scenario(scenario, u["id"])) for u in scenario["uavs"]]
+    traffic = traffic_core_from_scenario(scenario) if scenario["intruders"] else None
+    step_s = float(scenario["step_s"])
+    n_steps = int(math.floor(float(scenario["duration_s"]) / step_s + 1e-9)) + 1
+    t0 = time.perf_counter()
+    step = 0
+    for step in range(n_steps):
+        t_s = step * step_s
+        sent: list[tuple[int, bytes, int, float]] = []
+        for agent in agents:
+            out = agent.step(t_s)
+            sent += [(agent.config.icao, f.frame, f.seq, f.t_sent_s) for f in out.frames]
+        if traffic is not None:
+            frames, _ = traffic.step(t_s)
+            sent += [(f.icao, f.frame, f.seq, f.t_sent_s) for f in frames]
+        for agent in agents:
+            for icao, frame, seq, t_sent in sent:
+                if icao != agent.config.icao:
+                    agent.hear(frame, icao, seq, t_sent, step)
+        if all(a.arrived for a in agents):
+            break
+    return (step + 1) * step_s, time.perf_counter() - t0, step + 1
+
+
+def distributed(scenario_path: Path, out_dir: Path) -> tuple[float, float]:
+    """`uavsim run` in lockstep: (sim s, wall s of the stepping, from summary.json)."""
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-m", "scenarios.cli", "run", str(scenario_path), "--out", str(out_dir), "--quiet"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    wall_total = time.perf_counter() - t0
+    if proc.returncode not in (0, 1):
+        raise SystemExit(f"run of {scenario_path} failed ({proc.returncode}): {proc.stderr[-2000:]}")
+    summary = json.loads((out_dir / "summary.json").read_text())
+    print(f"  ({scenario_path.stem}: whole command {wall_total:.1f} s incl. start-up and report)")
+    return float(summary["sim_time_s"]), float(summary["wall_time_s"])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--scenarios", nargs="+", default=["paper_heading", "ring8"])
+    parser.add_argument("--out", type=Path, help="keep the runs here (default: a temporary folder)")
+    args = parser.parse_args(argv)
+    out_root = args.out or Path(tempfile.mkdtemp(prefix="bench_lockstep_"))
+    rows = []
+    for name in args.scenarios:
+        path = REPO / "scenarios" / f"{name}.yaml"
+        sim_b, wall_b, steps = in_process(path)
+        sim_d, wall_d = distributed(path, out_root / name)
+        rows.append((name, steps, sim_b / wall_b, sim_d / wall_d, (sim_d / wall_d) / (sim_b / wall_b)))
+    print(f"machine: {os.cpu_count()} cores; load average {os.getloadavg()[0]:.1f}")
+    print(f"{'scenario':16s} {'steps':>7s} {'in-process x RT':>16s} {'distributed x RT':>17s} {'ratio':>6s}")
+    for name, steps, base, dist, ratio in rows:
+        print(f"{name:16s} {steps:7d} {base:16.1f} {dist:17.1f} {ratio:6.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
