@@ -232,3 +232,23 @@ def test_deaf_uavs_lose_separation_and_fail_on_los(tmp_path):
     summary = summary_of(tmp_path / "out")
     assert summary["los_count"] == 1
     assert summary["adsb"]["decoded"] == 0 and summary["adsb"]["lost"] > 0
+
+
+def test_realtime_clock_runs_at_the_time_scale_and_resolves(tmp_path):
+    proc = uavsim(
+        "run",
+        str(SCENARIOS / "head_on.yaml"),
+        "--out",
+        str(tmp_path),
+        "--quiet",
+        "--clock",
+        "realtime",
+        "--time-scale",
+        "20",
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = summary_of(tmp_path)
+    assert summary["los_count"] == 0
+    assert all(a["arrived"] for a in summary["aircraft"].values())
+    # ~305 simulated seconds at 20x: about 15 s of stepping, never faster than the clock
+    assert summary["wall_time_s"] >= summary["sim_time_s"] / 20.0
