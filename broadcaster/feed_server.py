@@ -1,0 +1,678 @@
+"""`uavsim feed`: serve a run's squitters to ADS-B tools over TCP (Beast, AVR, SBS).
+
+Two parts:
+
+- :class:`FeedServer`, the TCP server. One thread runs a ``selectors`` loop
+  over the listening sockets, the clients and a wake-up socket pair. Frames
+  come in through :meth:`FeedServer.publish` (thread-safe, never blocks: it
+  appends to a bounded inbox and wakes the loop), are encoded once per format
+  (``broadcaster.feeds``) and appended to every client's output buffer. A
+  client whose buffer grows past ``client_buffer_bytes`` (it does not read
+  fast enough) is dropped; the others and the publisher never wait for it.
+  Client sockets have a fixed, small kernel send buffer so that "slow" is
+  noticed within a few hundred kilobytes, not after the kernel's autotuned
+  megabytes. A client that closes is removed quietly; :meth:`FeedServer.stop`
+  flushes what each client still has (at most ``flush_timeout_s``), then
+  closes every connection with a FIN.
+- :func:`serve_run`, the process shell: one Zenoh subscriber on the run's
+  ``air/adsb/*`` whose callback only unpacks the FrameMeta and calls
+  ``publish``; SIGINT/SIGTERM end it cleanly.
+
+Defaults: loopback only (``--bind 127.0.0.1``), the conventional dump1090
+ports 30005 (Beast), 30002 (AVR) and 30003 (SBS); port 0 takes any free port.
+Timestamps: the Beast and AVR ``@`` counters are 12 MHz ticks of simulated
+time; SBS dates and times are ``--epoch`` (default: when the feed started)
+plus simulated time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import contextlib
+import datetime as _dt
+import json
+import logging
+import selectors
+import signal
+import socket
+import struct
+import sys
+import threading
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from broadcaster.feeds import (
+    BEAST_SIGNAL_DEFAULT,
+    DEFAULT_PORTS,
+    FORMATS,
+    FeedFormatError,
+    SbsEncoder,
+    avr_message,
+    beast_message,
+    counter_of,
+)
+from broadcaster.keys import FrameMeta, RunKeys, validate_name
+
+__all__ = [
+    "FeedServer",
+    "FeedServerError",
+    "FeedSettings",
+    "FeedStats",
+    "add_feed_arguments",
+    "build_parser",
+    "feed_argv",
+    "main",
+    "serve_run",
+    "settings_from_args",
+]
+
+log = logging.getLogger(__name__)
+
+PREFIX = "uavsim feed"
+EXIT_OK = 0
+EXIT_BAD_INPUT = 2
+
+
+class FeedServerError(ValueError):
+    """A feed setting cannot be used (bad value, port in use); the message names the option."""
+
+
+@dataclass(frozen=True)
+class FeedSettings:
+    """What a feed serves and where. ``ports`` maps format -> TCP port (0: any free)."""
+
+    bind: str = "127.0.0.1"
+    ports: Mapping[str, int] = field(default_factory=lambda: dict(DEFAULT_PORTS))
+    epoch_s: float | None = None  # UTC Unix time of simulated t = 0; None: when started
+    avr_timestamps: bool = False
+    signal: int = BEAST_SIGNAL_DEFAULT
+    client_buffer_bytes: int = 256 * 1024
+    client_sndbuf_bytes: int = 64 * 1024
+    inbox_frames: int = 200_000
+    flush_timeout_s: float = 1.0
+
+
+@dataclass
+class FeedStats:
+    """Counters of a feed server (read them from any thread; they only grow)."""
+
+    frames: int = 0
+    bad_frames: int = 0
+    inbox_overflow: int = 0
+    clients_accepted: int = 0
+    clients_closed: int = 0
+    clients_dropped_slow: int = 0
+    bytes_sent: dict[str, int] = field(default_factory=lambda: dict.fromkeys(FORMATS, 0))
+
+
+@dataclass
+class _Client:
+    sock: socket.socket
+    fmt: str
+    peer: str
+    out: bytearray = field(default_factory=bytearray)
+    writing: bool = False
+
+
+@dataclass(frozen=True)
+class _Listener:
+    sock: socket.socket
+    fmt: str
+
+
+_WAKE = object()
+
+
+class FeedServer:
+    """Serves published frames to any number of TCP clients; see the module docstring.
+
+    Use as a context manager (``with FeedServer(settings) as server:``) or call
+    :meth:`start` and :meth:`stop`.
+    """
+
+    def __init__(self, settings: FeedSettings) -> None:
+        for fmt in settings.ports:
+            if fmt not in FORMATS:
+                raise FeedServerError(f"formats: {fmt!r} is not one of {', '.join(FORMATS)}")
+        self.settings = settings
+        self.epoch_s = time.time() if settings.epoch_s is None else settings.epoch_s
+        self.stats = FeedStats()
+        self.addresses: dict[str, tuple[str, int]] = {}
+        self._inbox: collections.deque[tuple[float, bytes]] = collections.deque()
+        self._wake_pending = False
+        self._stopping = False
+        self._thread: threading.Thread | None = None
+        self._selector = selectors.DefaultSelector()
+        self._listeners: list[_Listener] = []
+        self._clients: dict[int, _Client] = {}
+        self._client_count = 0
+        self._wake_r, self._wake_w = socket.socketpair()
+        self._sbs = SbsEncoder(self.epoch_s) if "sbs" in settings.ports else None
+
+    # ------------------------------------------------------------ lifecycle
+    def start(self) -> FeedServer:
+        """Bind every port (raises FeedServerError naming the port option) and start serving."""
+        try:
+            for fmt, port in self.settings.ports.items():
+                self._listen(fmt, port)
+        except FeedServerError:
+            self._close_all()
+            raise
+        for s in (self._wake_r, self._wake_w):
+            s.setblocking(False)
+        self._selector.register(self._wake_r, selectors.EVENT_READ, _WAKE)
+        self._thread = threading.Thread(target=self._loop, name="feed-server", daemon=True)
+        self._thread.start()
+        return self
+
+    def _listen(self, fmt: str, port: int) -> None:
+        option = f"--{fmt}-port"
+        if not 0 <= port <= 65535:
+            raise FeedServerError(f"{option}: {port} must be 0-65535")
+        try:
+            infos = socket.getaddrinfo(
+                self.settings.bind, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE
+            )
+        except socket.gaierror as exc:
+            raise FeedServerError(f"--bind: {self.settings.bind!r}: {exc.strerror}") from None
+        family, kind, proto, _, address = infos[0]
+        sock = socket.socket(family, kind, proto)
+        try:
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            sock.bind(address)
+            sock.listen(64)
+        except OSError as exc:
+            sock.close()
+            raise FeedServerError(
+                f"{option}: cannot listen on {self.settings.bind}:{port}: {exc.strerror}"
+            ) from None
+        sock.setblocking(False)
+        host, bound_port = sock.getsockname()[:2]
+        self.addresses[fmt] = (str(host), int(bound_port))
+        listener = _Listener(sock, fmt)
+        self._listeners.append(listener)
+        self._selector.register(sock, selectors.EVENT_READ, listener)
+
+    def stop(self) -> None:
+        """Flush what clients still have (bounded), close every connection, stop the thread."""
+        self._stopping = True
+        self._wake()
+        if self._thread is not None:
+            self._thread.join(timeout=self.settings.flush_timeout_s + 5.0)
+            self._thread = None
+        else:
+            self._close_all()
+
+    def __enter__(self) -> FeedServer:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    @property
+    def client_count(self) -> int:
+        return self._client_count
+
+    # ------------------------------------------------------------ publish
+    def publish(self, t_s: float, frame: bytes) -> None:
+        """Queue ``frame`` sent at simulated ``t_s``; from any thread, never blocks."""
+        if len(self._inbox) >= self.settings.inbox_frames:
+            self.stats.inbox_overflow += 1
+            return
+        self._inbox.append((t_s, frame))
+        if not self._wake_pending:
+            self._wake_pending = True
+            self._wake()
+
+    def _wake(self) -> None:
+        with contextlib.suppress(BlockingIOError, OSError):
+            self._wake_w.send(b"\0")
+
+    # ------------------------------------------------------------ the loop
+    def _loop(self) -> None:
+        try:
+            while not self._stopping:
+                for key, mask in self._selector.select(timeout=0.5):
+                    self._event(key.data, mask)
+                self._drain()
+            self._drain()
+            self._flush_all(self.settings.flush_timeout_s)
+        except Exception:  # the server thread must never die silently
+            log.exception("feed server loop failed")
+        finally:
+            self._close_all()
+
+    def _event(self, data: Any, mask: int) -> None:
+        if data is _WAKE:
+            with contextlib.suppress(BlockingIOError, OSError):
+                self._wake_r.recv(4096)
+            return
+        if isinstance(data, _Listener):
+            self._accept(data)
+            return
+        client: _Client = data
+        if mask & selectors.EVENT_READ and not self._read(client):
+            return
+        if mask & selectors.EVENT_WRITE:
+            self._send(client)
+
+    def _read(self, client: _Client) -> bool:
+        """Read and discard what a client sends (Beast clients may send settings).
+
+        False if the client has gone (and was closed).
+        """
+        try:
+            if client.sock.recv(4096):
+                return True
+        except (BlockingIOError, InterruptedError):
+            return True
+        except OSError:
+            pass
+        self._close(client, "disconnected")
+        return False
+
+    def _accept(self, listener: _Listener) -> None:
+        while True:
+            try:
+                sock, address = listener.sock.accept()
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError as exc:
+                log.warning("feed: accept on %s failed: %s", listener.fmt, exc)
+                return
+            sock.setblocking(False)
+            with contextlib.suppress(OSError):
+                sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+                if self.settings.client_sndbuf_bytes > 0:
+                    sock.setsockopt(
+                        socket.SOL_SOCKET, socket.SO_SNDBUF, self.settings.client_sndbuf_bytes
+                    )
+            peer = f"{address[0]}:{address[1]}"
+            client = _Client(sock, listener.fmt, peer)
+            self._clients[sock.fileno()] = client
+            self._client_count = len(self._clients)
+            self._selector.register(sock, selectors.EVENT_READ, client)
+            self.stats.clients_accepted += 1
+            log.info("feed: %s client %s connected", listener.fmt, peer)
+
+    def _drain(self) -> None:
+        self._wake_pending = False
+        if not self._inbox:
+            return
+        wanted = {c.fmt for c in self._clients.values()}
+        chunks = {fmt: bytearray() for fmt in FORMATS}
+        inbox = self._inbox
+        s = self.settings
+        while inbox:
+            t_s, frame = inbox.popleft()
+            try:
+                counter = counter_of(t_s)
+                if "beast" in wanted:
+                    chunks["beast"] += beast_message(frame, counter=counter, signal=s.signal)
+                if "avr" in wanted:
+                    text = avr_message(frame, counter=counter if s.avr_timestamps else None)
+                    chunks["avr"] += text.encode("ascii") + b"\n"
+                if self._sbs is not None:
+                    # Always decoded, so a client that connects later sees positions at once.
+                    for line in self._sbs.encode(t_s, frame):
+                        chunks["sbs"] += line.encode("ascii") + b"\r\n"
+                self.stats.frames += 1
+            except (FeedFormatError, ValueError, TypeError):
+                self.stats.bad_frames += 1
+                log.debug("feed: dropped bad frame %r", frame, exc_info=True)
+        for client in list(self._clients.values()):
+            chunk = chunks[client.fmt]
+            if not chunk:
+                continue
+            client.out += chunk
+            if len(client.out) > s.client_buffer_bytes:
+                self.stats.clients_dropped_slow += 1
+                log.warning(
+                    "feed: dropped slow %s client %s (%d bytes unsent)",
+                    client.fmt,
+                    client.peer,
+                    len(client.out),
+                )
+                self._close(client, "too slow", abort=True)
+                continue
+            self._send(client)
+
+    def _send(self, client: _Client) -> None:
+        while client.out:
+            try:
+                sent = client.sock.send(client.out)
+            except (BlockingIOError, InterruptedError):
+                break
+            except OSError:
+                self._close(client, "disconnected")
+                return
+            self.stats.bytes_sent[client.fmt] += sent
+            del client.out[:sent]
+        want_write = bool(client.out)
+        if want_write != client.writing:
+            client.writing = want_write
+            events = selectors.EVENT_READ | (selectors.EVENT_WRITE if want_write else 0)
+            self._selector.modify(client.sock, events, client)
+
+    def _flush_all(self, timeout_s: float) -> None:
+        deadline = time.monotonic() + timeout_s
+        while any(c.out for c in self._clients.values()) and time.monotonic() < deadline:
+            for key, mask in self._selector.select(timeout=0.05):
+                if isinstance(key.data, _Client):
+                    self._event(key.data, mask)
+
+    def _close(self, client: _Client, reason: str, *, abort: bool = False) -> None:
+        fd = client.sock.fileno()
+        if self._clients.pop(fd, None) is None:
+            return
+        self._client_count = len(self._clients)
+        with contextlib.suppress(KeyError, ValueError, OSError):
+            self._selector.unregister(client.sock)
+        with contextlib.suppress(OSError):
+            if abort:
+                # Reset at once: do not let the kernel go on trickling the backlog.
+                client.sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+            else:
+                client.sock.shutdown(socket.SHUT_RDWR)
+        client.sock.close()
+        self.stats.clients_closed += 1
+        log.info("feed: %s client %s closed (%s)", client.fmt, client.peer, reason)
+
+    def _close_all(self) -> None:
+        for client in list(self._clients.values()):
+            self._close(client, "feed stopped")
+        for listener in self._listeners:
+            with contextlib.suppress(KeyError, ValueError, OSError):
+                self._selector.unregister(listener.sock)
+            listener.sock.close()
+        self._listeners.clear()
+        with contextlib.suppress(KeyError, ValueError, OSError):
+            self._selector.unregister(self._wake_r)
+        for s in (self._wake_r, self._wake_w):
+            s.close()
+        with contextlib.suppress(OSError):
+            self._selector.close()
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def add_feed_arguments(parser: argparse.ArgumentParser, *, title: str = "feed") -> None:
+    """The feed options, the same for `uavsim feed`, `run --feed` and `replay --feed`."""
+    group = parser.add_argument_group(title)
+    group.add_argument(
+        "--bind",
+        default="127.0.0.1",
+        metavar="ADDRESS",
+        help="address the feed ports listen on (default 127.0.0.1, loopback only; "
+        "0.0.0.0 serves the network)",
+    )
+    for fmt, what in (
+        ("beast", "Beast binary"),
+        ("avr", "AVR raw text"),
+        ("sbs", "SBS/BaseStation"),
+    ):
+        group.add_argument(
+            f"--{fmt}-port",
+            default=str(DEFAULT_PORTS[fmt]),
+            metavar="PORT",
+            help=f"TCP port of the {what} feed (default {DEFAULT_PORTS[fmt]}; 0: any free port)",
+        )
+    group.add_argument(
+        "--formats",
+        default=",".join(FORMATS),
+        metavar="LIST",
+        help="comma-separated formats to serve, from beast, avr, sbs (default: all three)",
+    )
+    group.add_argument(
+        "--avr-timestamps",
+        action="store_true",
+        help="AVR lines as @<12-hex 12 MHz counter><frame>; instead of *<frame>;",
+    )
+    group.add_argument(
+        "--epoch",
+        default="now",
+        metavar="TIME",
+        help="UTC date and time of simulated t=0 for SBS dates, ISO 8601 "
+        "(e.g. 2024-06-01T12:00:00Z), or 'now' (default: when the feed starts)",
+    )
+    group.add_argument(
+        "--client-buffer-kib",
+        default="256",
+        metavar="KIB",
+        help="a client with more than this unsent is dropped as too slow (default 256)",
+    )
+
+
+def _port(option: str, text: str) -> int:
+    try:
+        port = int(text, 10)
+    except ValueError:
+        raise FeedServerError(f"{option}: {text!r} is not a port number") from None
+    if not 0 <= port <= 65535:
+        raise FeedServerError(f"{option}: {port} must be 0-65535")
+    return port
+
+
+def parse_epoch(text: str) -> float | None:
+    """``now`` -> None; else an ISO 8601 time (UTC unless it says otherwise) -> Unix seconds."""
+    if text.strip().lower() == "now":
+        return None
+    try:
+        when = _dt.datetime.fromisoformat(text.strip().replace("Z", "+00:00"))
+    except ValueError:
+        raise FeedServerError(
+            f"--epoch: {text!r} is not an ISO 8601 time like 2024-06-01T12:00:00Z, or 'now'"
+        ) from None
+    if when.tzinfo is None:
+        when = when.replace(tzinfo=_dt.UTC)
+    return when.timestamp()
+
+
+def settings_from_args(args: argparse.Namespace) -> FeedSettings:
+    """FeedSettings from the options of :func:`add_feed_arguments`; FeedServerError if bad."""
+    formats = [f.strip() for f in str(args.formats).split(",") if f.strip()]
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown or not formats:
+        raise FeedServerError(
+            f"--formats: {args.formats!r}; allowed: a comma-separated list of {', '.join(FORMATS)}"
+        )
+    ports = {fmt: _port(f"--{fmt}-port", getattr(args, f"{fmt}_port")) for fmt in formats}
+    try:
+        kib = float(args.client_buffer_kib)
+    except ValueError:
+        kib = float("nan")
+    if not kib >= 1:
+        raise FeedServerError(f"--client-buffer-kib: {args.client_buffer_kib!r} must be >= 1")
+    return FeedSettings(
+        bind=str(args.bind),
+        ports=ports,
+        epoch_s=parse_epoch(str(args.epoch)),
+        avr_timestamps=bool(args.avr_timestamps),
+        client_buffer_bytes=int(kib * 1024),
+    )
+
+
+def feed_argv(args: argparse.Namespace) -> list[str]:
+    """The command-line form of the feed options in ``args`` (for a child process)."""
+    argv = ["--bind", str(args.bind), "--formats", str(args.formats)]
+    for fmt in FORMATS:
+        argv += [f"--{fmt}-port", str(getattr(args, f"{fmt}_port"))]
+    argv += ["--epoch", str(args.epoch), "--client-buffer-kib", str(args.client_buffer_kib)]
+    if args.avr_timestamps:
+        argv.append("--avr-timestamps")
+    return argv
+
+
+def describe(server: FeedServer) -> str:
+    names = {"beast": "Beast", "avr": "AVR", "sbs": "SBS"}
+    return ", ".join(
+        f"{names[fmt]} on {host}:{port}" for fmt, (host, port) in server.addresses.items()
+    )
+
+
+def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
+    from broadcaster.zenoh_io import add_zenoh_args
+
+    parser = parser or argparse.ArgumentParser(prog=PREFIX)
+    parser.description = (
+        "Subscribe to a run's ADS-B frames on Zenoh and serve them over TCP to ADS-B tools: "
+        "Beast binary (dump1090's 30005; pyModeS `modes live --network`), AVR raw text "
+        "(30002; dump1090's raw input), SBS/BaseStation CSV (30003; Virtual Radar, "
+        "PlanePlotter). Connect it to the router that `uavsim run` prints "
+        "(`--connect tcp/127.0.0.1:PORT`). Many clients at once; a client that does not "
+        "keep up is dropped, the others and the run never wait. Stops on Ctrl-C. Prints "
+        "one JSON line on stdout when it is serving (and, with --wait-clients N, once N "
+        "clients are connected). Exit codes: 0 stopped, 2 bad input."
+    )
+    parser.add_argument("--run", required=True, help="run id (the Zenoh key prefix of the run)")
+    add_feed_arguments(parser)
+    parser.add_argument(
+        "--wait-clients",
+        default="0",
+        metavar="N",
+        help="print the ready line only once N clients are connected (default 0)",
+    )
+    parser.add_argument(
+        "--wait-timeout-s",
+        default="120",
+        metavar="S",
+        help="longest wait for --wait-clients before going on anyway (default 120)",
+    )
+    parser.add_argument("--log-level", default="WARNING", help="Python logging level")
+    add_zenoh_args(parser, default_mode="client")
+    return parser
+
+
+def _fail(message: object) -> int:
+    print(f"{PREFIX}: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _nonneg(option: str, text: str, cast: type[float] | type[int]) -> float:
+    try:
+        value = cast(text)
+    except ValueError:
+        value = -1
+    if not value >= 0:
+        raise FeedServerError(f"{option}: {text!r} must be a number >= 0")
+    return float(value)
+
+
+def run_from_args(args: argparse.Namespace) -> int:
+    """The `uavsim feed` command; returns its exit code."""
+    from broadcaster.zenoh_io import config_from_args
+
+    logging.basicConfig(
+        level=str(args.log_level).upper(), format="%(asctime)s feed %(levelname)s %(message)s"
+    )
+    try:
+        validate_name("--run", args.run)
+        settings = settings_from_args(args)
+        wait_clients = int(_nonneg("--wait-clients", args.wait_clients, int))
+        wait_timeout_s = _nonneg("--wait-timeout-s", args.wait_timeout_s, float)
+        config = config_from_args(args)
+    except (FeedServerError, ValueError) as exc:
+        return _fail(exc)
+    return serve_run(
+        args.run, settings, config, wait_clients=wait_clients, wait_timeout_s=wait_timeout_s
+    )
+
+
+def serve_run(
+    run: str,
+    settings: FeedSettings,
+    config: Any,
+    *,
+    wait_clients: int = 0,
+    wait_timeout_s: float = 120.0,
+    stop_after_s: float | None = None,
+) -> int:
+    """Serve run ``run``'s frames until SIGINT/SIGTERM (or ``stop_after_s``)."""
+    import zenoh
+
+    keys = RunKeys(run)
+    stop = threading.Event()
+
+    def request_stop(_signum: int, _frame: object) -> None:
+        stop.set()
+
+    old = {}
+    if threading.current_thread() is threading.main_thread():
+        old = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        server = FeedServer(settings)
+        try:
+            server.start()
+        except FeedServerError as exc:
+            return _fail(exc)
+        bad = [0]
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            # Enqueue only: no exception may escape a Zenoh callback.
+            try:
+                att = sample.attachment
+                meta = FrameMeta.unpack(att.to_bytes() if att is not None else b"")
+                server.publish(meta.t_sent_s, sample.payload.to_bytes())
+            except Exception:
+                bad[0] += 1
+
+        try:
+            with zenoh.open(config) as session:
+                sub = session.declare_subscriber(keys.adsb_all, on_sample)
+                try:
+                    print(f"{PREFIX}: run {run}: {describe(server)}", file=sys.stderr, flush=True)
+                    _wait_for_clients(server, wait_clients, wait_timeout_s, stop)
+                    ready = {
+                        "ready": True,
+                        "run": run,
+                        **{f: f"{h}:{p}" for f, (h, p) in server.addresses.items()},
+                    }
+                    print(json.dumps(ready), flush=True)
+                    stop.wait(stop_after_s)
+                finally:
+                    sub.undeclare()
+        finally:
+            server.stop()
+        st = server.stats
+        log.info(
+            "feed: %d frames, %d bad, %d clients (%d dropped as slow)",
+            st.frames,
+            st.bad_frames + bad[0],
+            st.clients_accepted,
+            st.clients_dropped_slow,
+        )
+        return EXIT_OK
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def _wait_for_clients(
+    server: FeedServer, count: int, timeout_s: float, stop: threading.Event
+) -> None:
+    if count <= 0:
+        return
+    deadline = time.monotonic() + timeout_s
+    while server.client_count < count and not stop.is_set():
+        if time.monotonic() > deadline:
+            print(
+                f"{PREFIX}: {server.client_count} of {count} clients after {timeout_s:g} s; "
+                "going on",
+                file=sys.stderr,
+                flush=True,
+            )
+            return
+        stop.wait(0.05)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return run_from_args(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
