@@ -16,6 +16,8 @@
 #   compound resolution (+13.89 m/s, 31*pi/180 = 31 deg) cannot be reproduced: nothing
 #   needs resolving, the UAV flies straight to its goal and the run shows no manoeuvre.
 # The intruder is scripted (it never avoids), as in the paper.
+# Measured end to end (`uavsim run paper_compound`, commit b8639fd): no resolution;
+# minimum separation 63.50 km at t = 774 s; goal reached at 1,029.5 s.
 name: paper_compound
 description: >-
   Tong et al. 2023 sec. 5.2.3 verbatim (positions read as km): no conflict,

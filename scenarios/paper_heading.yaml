@@ -25,6 +25,9 @@
 #   resolution of about 10 deg at t of about 850 s, not 22 deg. The tie between a left
 #   and a right turn (exactly head-on) is broken by the resolver.
 # The intruder is scripted (it never avoids), as in the paper.
+# Measured end to end (`uavsim run paper_heading`, commit b8639fd): one resolution at
+# t = 847.5 s, heading, +9.95 deg (a right turn); minimum separation 10.97 km at
+# t = 1,175 s; goal reached at 2,192 s; about 35 s of wall time.
 name: paper_heading
 description: >-
   Tong et al. 2023 sec. 5.2.2 verbatim (positions read as km): exact head-on,

@@ -16,6 +16,8 @@
 #   The paper's "speed change of 15.75 m/s" cannot be reproduced: nothing needs
 #   resolving, the UAV flies straight to its goal and the run shows no manoeuvre.
 # The intruder is scripted (it never avoids), as in the paper.
+# Measured end to end (`uavsim run paper_speed`, commit b8639fd): no resolution;
+# minimum separation 15.82 km at t = 826 s; goal reached at 1,545 s.
 name: paper_speed
 description: >-
   Tong et al. 2023 sec. 5.2.1 verbatim (positions read as km): no conflict,

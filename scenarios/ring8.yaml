@@ -13,6 +13,12 @@
 # |dheading| <= 45 deg. The straight-line flight to the goal takes 909 s; duration
 # 1,300 s leaves room for the detours. The run's outcome (minimum separation, path
 # stretch) is what this scenario measures; it is not asserted here.
+# Measured end to end (`uavsim run ring8`, commit b8639fd): NOT resolved well. All
+# eight first resolve at t = 35-36 s as predicted, but of 412 advisories 230 were
+# "infeasible" (164 speed, 17 heading, 1 compound); the UAVs made detours of 4-42 km,
+# only 2 of 8 reached their goals by t = 1,300 s, and two neighbour pairs lost
+# separation late in the run (ring6/ring7 from t = 1,084 s, min 4.71 km; ring2/ring3
+# from t = 1,271 s, min 3.40 km). About 245 s of wall time on a loaded 2-core machine.
 name: ring8
 description: >-
   Eight 55 m/s UAVs on a 25 km circle, each aimed at the opposite side; all 28 pairs

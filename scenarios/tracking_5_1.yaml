@@ -16,6 +16,10 @@
 # kf against truth. DESIGN.md notes that the paper's Table 1 is not internally
 # consistent (its integrated error is smaller than its components) and that a UKF on
 # a Cartesian turn model beats an EKF by about 5-25 %, not 50 %.
+# Measured end to end (`uavsim run tracking_5_1`, commit b8639fd, UKF): horizontal
+# position RMSE of the observer's track 14.0 m (max 43.6 m), velocity RMSE 0.42 m/s,
+# 60 one-second samples. (`uavsim filters` runs the paper's UKF/EKF/KF comparison
+# itself.)
 name: tracking_5_1
 description: >-
   Tong et al. 2023 sec. 5.1: a turning target from (-100, -200) m tracked for 60 s
