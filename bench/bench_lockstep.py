@@ -62,21 +62,34 @@ def distributed(scenario_path: Path, out_dir: Path) -> tuple[float, float]:
     """`uavsim run` in lockstep: (sim s, wall s of the stepping, from summary.json)."""
     t0 = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, "-m", "scenarios.cli", "run", str(scenario_path), "--out", str(out_dir), "--quiet"],
+        [
+            sys.executable,
+            "-m",
+            "scenarios.cli",
+            "run",
+            str(scenario_path),
+            "--out",
+            str(out_dir),
+            "--quiet",
+        ],
         cwd=REPO,
         capture_output=True,
         text=True,
     )
     wall_total = time.perf_counter() - t0
     if proc.returncode not in (0, 1):
-        raise SystemExit(f"run of {scenario_path} failed ({proc.returncode}): {proc.stderr[-2000:]}")
+        raise SystemExit(
+            f"run of {scenario_path} failed ({proc.returncode}): {proc.stderr[-2000:]}"
+        )
     summary = json.loads((out_dir / "summary.json").read_text())
     print(f"  ({scenario_path.stem}: whole command {wall_total:.1f} s incl. start-up and report)")
     return float(summary["sim_time_s"]), float(summary["wall_time_s"])
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--scenarios", nargs="+", default=["paper_heading", "ring8"])
     parser.add_argument("--out", type=Path, help="keep the runs here (default: a temporary folder)")
     args = parser.parse_args(argv)
@@ -86,9 +99,13 @@ def main(argv: list[str] | None = None) -> int:
         path = REPO / "scenarios" / f"{name}.yaml"
         sim_b, wall_b, steps = in_process(path)
         sim_d, wall_d = distributed(path, out_root / name)
-        rows.append((name, steps, sim_b / wall_b, sim_d / wall_d, (sim_d / wall_d) / (sim_b / wall_b)))
+        rows.append(
+            (name, steps, sim_b / wall_b, sim_d / wall_d, (sim_d / wall_d) / (sim_b / wall_b))
+        )
     print(f"machine: {os.cpu_count()} cores; load average {os.getloadavg()[0]:.1f}")
-    print(f"{'scenario':16s} {'steps':>7s} {'in-process x RT':>16s} {'distributed x RT':>17s} {'ratio':>6s}")
+    print(
+        f"{'scenario':16s} {'steps':>7s} {'in-process x RT':>16s} {'distributed x RT':>17s} {'ratio':>6s}"
+    )
     for name, steps, base, dist, ratio in rows:
         print(f"{name:16s} {steps:7d} {base:16.1f} {dist:17.1f} {ratio:6.2f}")
     return 0

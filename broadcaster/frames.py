@@ -17,7 +17,7 @@ from broadcaster.adsb import (
 from broadcaster.geo import GeoOrigin, plane_to_geodetic
 from broadcaster.schedule import FrameKind
 
-__all__ = ["FT_PER_M", "KT_PER_MPS", "FPM_PER_MPS", "TransmittedState", "encode_frame"]
+__all__ = ["FPM_PER_MPS", "FT_PER_M", "KT_PER_MPS", "TransmittedState", "encode_frame"]
 
 FT_PER_M = 1.0 / 0.3048
 KT_PER_MPS = 3600.0 / 1852.0

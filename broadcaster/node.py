@@ -38,6 +38,7 @@ import signal
 import struct
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Protocol
 
 import zenoh
@@ -55,14 +56,17 @@ _SYNC = struct.Struct("<qB")  # step index, done flag
 class TickOutput:
     """What a participant hands to the air and to the recorder in one tick."""
 
-    frames: list[tuple[int, bytes, FrameMeta]] = field(default_factory=list)  # (icao, frame, meta)
+    # (icao, frame, t_sent_s, seq); the node adds the step (lockstep) or -1 (real time)
+    frames: list[tuple[int, bytes, float, int]] = field(default_factory=list)
     truth: dict[str, Any] | None = None
     events: list[dict[str, Any]] = field(default_factory=list)
     done: bool = False
 
 
 class Participant(Protocol):
-    def hear(self, sender_icao: int, frame: bytes, meta: FrameMeta) -> None: ...
+    def hear(
+        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None
+    ) -> None: ...
 
     def tick(self, step: int, t_s: float) -> TickOutput: ...
 
@@ -80,10 +84,12 @@ class NodeSettings:
     time_scale: float = 1.0
     hello_timeout_s: float = 60.0
     peer_timeout_s: float = 120.0  # a peer silent this long in lockstep is given up
-
-
-class _Stop(Exception):
-    pass
+    # Deployment (no runner): start at this wall-clock epoch (UNIX s, GNSS time on a
+    # companion computer) instead of waiting for the runner's start. Real time only.
+    start_wall_epoch_s: float | None = None
+    # Deployment: also write truth and events to <log_dir>/<id>.jsonl, flushed every
+    # second, so the UAV keeps its own record whoever listens.
+    log_dir: str | None = None
 
 
 class Node:
@@ -99,6 +105,9 @@ class Node:
         self._started: dict[str, Any] | None = None
         self._stop_requested = False
         self.bad_samples = 0
+        self._tick_t_s = 0.0
+        self._log: Any = None
+        self._log_flushed = 0.0
 
     # ---------------------------------------------------------------- receive
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -134,7 +143,9 @@ class Node:
             if kind == "adsb":
                 if attachment is None:
                     raise ValueError("frame without metadata")
-                participant.hear(int(name, 16), payload, FrameMeta.unpack(attachment))
+                participant.hear(
+                    int(name, 16), payload, FrameMeta.unpack(attachment), self._now_s()
+                )
             elif kind == "sync":
                 step, done = _SYNC.unpack(payload)
                 self._synced[name] = max(self._synced.get(name, -1), step)
@@ -154,6 +165,16 @@ class Node:
             # A bad sample on the air is counted and dropped; the node goes on.
             self.bad_samples += 1
             log.debug("%s: dropped bad sample on %s", self.settings.proc_id, key, exc_info=True)
+
+    def _now_s(self) -> float | None:
+        """In real time, the receiver's own clock: the time of its latest tick.
+
+        A process that falls behind the wall clock is behind in everything, its
+        hearing included; None in lockstep (arrival times are exact there).
+        """
+        if self.settings.clock == "lockstep":
+            return None
+        return self._tick_t_s
 
     def _peer_gone(self, peer: str) -> None:
         if peer in self._live_peers:
@@ -189,6 +210,9 @@ class Node:
         old_handlers = {
             sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)
         }
+        if s.log_dir is not None:
+            Path(s.log_dir).mkdir(parents=True, exist_ok=True)
+            self._log = open(Path(s.log_dir) / f"{s.proc_id}.jsonl", "a")  # noqa: SIM115
         try:
             with zenoh.open(self.config) as session:
                 token = session.liveliness().declare_token(self.keys.alive(s.proc_id))
@@ -205,6 +229,8 @@ class Node:
                     sub.undeclare()
                     token.undeclare()
         finally:
+            if self._log is not None:
+                self._log.close()
             for sig, handler in old_handlers.items():
                 signal.signal(sig, handler)
 
@@ -224,6 +250,8 @@ class Node:
         keys = self.keys
         deadline = time.monotonic() + s.hello_timeout_s
         next_hello = 0.0
+        if s.start_wall_epoch_s is not None:
+            self._started = {"cmd": "start", "wall_t0": s.start_wall_epoch_s}
         while self._started is None:
             if self._stop_requested:
                 return 0
@@ -238,7 +266,7 @@ class Node:
                 next_hello = now + 0.05
             self._pump(participant, min(0.05, max(next_hello - now, 0.001)))
 
-        n_steps = int(math.floor(s.duration_s / s.step_s + 1e-9)) + 1
+        n_steps = math.floor(s.duration_s / s.step_s + 1e-9) + 1
         wall_t0 = float(self._started.get("wall_t0", time.time()))
         lockstep = s.clock == "lockstep"
         step = 0
@@ -247,6 +275,7 @@ class Node:
             t_s = step * s.step_s
             if not lockstep:
                 self._wait_wall(participant, wall_t0 + t_s / s.time_scale)
+            self._tick_t_s = t_s
             self._pump(participant, 0.0)
             out = participant.tick(step, t_s)
             done = out.done
@@ -268,6 +297,14 @@ class Node:
 
     def _publish(self, session: zenoh.Session, step: int, t_s: float, out: TickOutput) -> None:
         s = self.settings
+        if self._log is not None:
+            if out.truth is not None:
+                self._log.write(json.dumps({"t_s": t_s, "kind": "truth", **out.truth}) + "\n")
+            for event in out.events:
+                self._log.write(json.dumps({"t_s": t_s, "kind": "event", **event}) + "\n")
+            if time.monotonic() - self._log_flushed >= 1.0:
+                self._log.flush()
+                self._log_flushed = time.monotonic()
         if out.events:
             self._put(
                 session,
@@ -278,8 +315,11 @@ class Node:
             self._put(
                 session, self.keys.truth(s.proc_id), json.dumps({"t_s": t_s, **out.truth}).encode()
             )
-        for icao, frame, meta in out.frames:
-            self._put(session, self.keys.adsb(icao), frame, meta.pack())
+        frame_step = step if s.clock == "lockstep" else -1
+        for icao, frame, t_sent_s, seq in out.frames:
+            self._put(
+                session, self.keys.adsb(icao), frame, FrameMeta(t_sent_s, seq, frame_step).pack()
+            )
 
     def _finish(self, session: zenoh.Session, participant: Participant, step: int) -> None:
         s = self.settings

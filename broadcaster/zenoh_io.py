@@ -10,10 +10,19 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import zenoh
 
-__all__ = ["add_zenoh_args", "config_from_args", "make_config", "zenoh_argv"]
+__all__ = [
+    "TlsFiles",
+    "add_zenoh_args",
+    "config_from_args",
+    "fleet_access_control",
+    "make_config",
+    "zenoh_argv",
+]
 
 
 def add_zenoh_args(parser: argparse.ArgumentParser, *, default_mode: str = "peer") -> None:
@@ -46,6 +55,80 @@ def add_zenoh_args(parser: argparse.ArgumentParser, *, default_mode: str = "peer
     )
 
 
+@dataclass(frozen=True)
+class TlsFiles:
+    """PEM files of a fleet member: the fleet CA, this node's certificate and key.
+
+    With `mtls` both ends of every link show a certificate signed by the CA: a
+    node without one cannot even connect. The certificate's common name is the
+    node's identity for access control (see `fleet_access_control`).
+    """
+
+    ca: str
+    cert: str
+    key: str
+    mtls: bool = True
+
+
+def fleet_access_control(fleet: Sequence[str], monitors: Sequence[str] = ()) -> dict[str, Any]:
+    """Zenoh access control for a router: only the fleet may publish on uavsim keys.
+
+    `fleet` and `monitors` are certificate common names. Fleet members may do
+    everything under `uavsim/**`; monitors (ground stations, feeds) may only
+    subscribe; everyone else, and everything else, is denied.
+    """
+    everything = [
+        "put",
+        "delete",
+        "declare_subscriber",
+        "query",
+        "declare_queryable",
+        "reply",
+        "liveliness_token",
+        "declare_liveliness_subscriber",
+        "liveliness_query",
+    ]
+    return {
+        "enabled": True,
+        "default_permission": "deny",
+        "rules": [
+            {
+                "id": "fleet",
+                "messages": everything,
+                "flows": ["ingress", "egress"],
+                "permission": "allow",
+                "key_exprs": ["uavsim/**"],
+            },
+            {
+                "id": "monitor_subscribe",
+                "messages": ["declare_subscriber", "declare_liveliness_subscriber"],
+                "flows": ["ingress"],
+                "permission": "allow",
+                "key_exprs": ["uavsim/**"],
+            },
+            {
+                "id": "monitor_receive",
+                "messages": ["put", "delete", "liveliness_token"],
+                "flows": ["egress"],
+                "permission": "allow",
+                "key_exprs": ["uavsim/**"],
+            },
+        ],
+        "subjects": [
+            {"id": "fleet", "cert_common_names": list(fleet)},
+            *([{"id": "monitors", "cert_common_names": list(monitors)}] if monitors else []),
+        ],
+        "policies": [
+            {"rules": ["fleet"], "subjects": ["fleet"]},
+            *(
+                [{"rules": ["monitor_subscribe", "monitor_receive"], "subjects": ["monitors"]}]
+                if monitors
+                else []
+            ),
+        ],
+    }
+
+
 def make_config(
     *,
     mode: str = "peer",
@@ -53,8 +136,29 @@ def make_config(
     listen: Sequence[str] = (),
     config_file: str | None = None,
     multicast_scouting: bool = True,
+    tls: TlsFiles | None = None,
+    access_control: dict[str, Any] | None = None,
 ) -> zenoh.Config:
     conf = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    if tls is not None:
+        conf.insert_json5(
+            "transport/link/tls",
+            json.dumps(
+                {
+                    "root_ca_certificate": tls.ca,
+                    "listen_certificate": tls.cert,
+                    "listen_private_key": tls.key,
+                    "connect_certificate": tls.cert,
+                    "connect_private_key": tls.key,
+                    "enable_mtls": tls.mtls,
+                    # Fleet nodes are addressed by IP on ad-hoc radio networks; the
+                    # CA signature, not the host name, is what identifies them.
+                    "verify_name_on_connect": False,
+                }
+            ),
+        )
+    if access_control is not None:
+        conf.insert_json5("access_control", json.dumps(access_control))
     conf.insert_json5("mode", json.dumps(mode))
     if connect:
         conf.insert_json5("connect/endpoints", json.dumps(list(connect)))

@@ -80,9 +80,26 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_agent(args: argparse.Namespace) -> int:
+    if "--config" in args.rest and "--scenario-json" not in args.rest:
+        # A deployed agent: one YAML file says everything (scenarios.deploy).
+        deploy_parser = argparse.ArgumentParser(
+            prog="uavsim agent --config", description="Run one UAV from an agent file."
+        )
+        deploy_parser.add_argument("--config", required=True, help="the agent YAML file")
+        deploy_parser.add_argument("--log-level", default="WARNING")
+        deploy_args = deploy_parser.parse_args(args.rest)
+        from scenarios.deploy import main as deploy_main
+
+        return deploy_main(deploy_args.config, log_level=deploy_args.log_level)
     from uav_agent.process import main as agent_main
 
     return agent_main(args.rest)
+
+
+def _cmd_router(args: argparse.Namespace) -> int:
+    from broadcaster.router import main as router_main
+
+    return router_main(args.rest)
 
 
 def _cmd_traffic(args: argparse.Namespace) -> int:
@@ -147,7 +164,12 @@ def build_parser() -> argparse.ArgumentParser:
     lst.set_defaults(func=_cmd_list)
 
     for name, func, text in (
-        ("agent", _cmd_agent, "run one UAV agent process (see `uavsim agent --help`)"),
+        (
+            "agent",
+            _cmd_agent,
+            "run one UAV: `--config agent.yaml` on a companion computer, or as `run` starts it",
+        ),
+        ("router", _cmd_router, "host a Zenoh router for a fleet (TLS and access control)"),
         ("traffic", _cmd_traffic, "run the traffic generator process"),
         ("filters", _cmd_filters, "the paper's section 5.1 UKF/EKF/KF comparison"),
     ):
@@ -159,7 +181,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_PASSTHROUGH = {
+    "agent": _cmd_agent,
+    "traffic": _cmd_traffic,
+    "filters": _cmd_filters,
+    "router": _cmd_router,
+}
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] in _PASSTHROUGH:
+        # These commands own their whole argument list (and their --help).
+        return int(_PASSTHROUGH[argv[0]](argparse.Namespace(rest=argv[1:])))
     parser = build_parser()
     args = parser.parse_args(argv)
     if not hasattr(args, "func"):

@@ -46,13 +46,15 @@ class TrafficParticipant:
     def __init__(self, core: TrafficCore) -> None:
         self.core = core
 
-    def hear(self, sender_icao: int, frame: bytes, meta: FrameMeta) -> None:
+    def hear(
+        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None
+    ) -> None:
         """Scripted intruders hear nothing."""
 
     def tick(self, step: int, t_s: float) -> TickOutput:
         frames, truth = self.core.step(t_s)
         return TickOutput(
-            frames=[(f.icao, f.frame, FrameMeta(f.t_sent_s, f.seq, step)) for f in frames],
+            frames=[(f.icao, f.frame, f.t_sent_s, f.seq) for f in frames],
             truth={"aircraft": truth, "tracks": []},
             done=True,  # intruders never hold the run open
         )
@@ -64,7 +66,7 @@ class TrafficParticipant:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m traffic_gen",
-        description="Fly a scenario's scripted intruders and broadcast their ADS-B; they never avoid.",
+        description="Fly a scenario's scripted intruders, broadcasting ADS-B; they never avoid.",
     )
     parser.add_argument("--run", required=True, help="run id: the Zenoh key prefix of this run")
     parser.add_argument(

@@ -124,19 +124,34 @@ class AgentCore:
 
     # ------------------------------------------------------------------ input
     def hear(
-        self, frame: bytes, sender_icao: int, seq: int, t_sent_s: float, step_sent: int
+        self,
+        frame: bytes,
+        sender_icao: int,
+        seq: int,
+        t_sent_s: float,
+        step_sent: int,
+        t_heard_s: float | None = None,
     ) -> None:
-        """A frame from the air (any order, any time); the channel model decides its fate."""
+        """A frame from the air (any order, any time); the channel model decides its fate.
+
+        `t_heard_s` is the receiver's own simulated time at reception, given in
+        real time: like a real receiver, the agent timestamps a frame when it
+        hears it, so a sender whose clock lags (a slow or late process) looks
+        stale instead of from the past. In lockstep it is None and the arrival
+        time is the sender's time plus the channel latency, exactly.
+        """
         arrival = self.config.channel.arrival_s(sender_icao, self.config.icao, seq, t_sent_s)
         if arrival is None:
             self.lost += 1
             return
+        if t_heard_s is not None:
+            arrival = max(arrival, t_heard_s)
         self.delivered += 1
         heapq.heappush(self._inbox, _Heard(arrival, sender_icao, seq, step_sent, frame))
 
     # ------------------------------------------------------------------ tick
     def step(self, t_s: float) -> StepOutput:
-        """Run tick `self.step_index` at simulated time t_s; advances the own state to t_s + step."""
+        """Run tick `self.step_index` at simulated time t_s; the own state moves on one step."""
         events: list[dict[str, Any]] = []
         self._ingest(t_s, events)
         for icao in self.tracker.drop_stale(t_s):

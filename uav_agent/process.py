@@ -23,7 +23,7 @@ from uav_agent.core import AgentConfig, AgentCore
 from uav_agent.guidance import GuidanceConfig
 from uav_agent.kinematics import Limits
 
-__all__ = ["AgentParticipant", "agent_config_from_scenario", "build_parser", "main"]
+__all__ = ["AgentParticipant", "agent_config_from_scenario", "build_parser", "main", "run_agent"]
 
 log = logging.getLogger(__name__)
 
@@ -90,8 +90,10 @@ class AgentParticipant:
     def __init__(self, core: AgentCore) -> None:
         self.core = core
 
-    def hear(self, sender_icao: int, frame: bytes, meta: FrameMeta) -> None:
-        self.core.hear(frame, sender_icao, meta.seq, meta.t_sent_s, meta.step)
+    def hear(
+        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None
+    ) -> None:
+        self.core.hear(frame, sender_icao, meta.seq, meta.t_sent_s, meta.step, t_heard_s)
 
     def tick(self, step: int, t_s: float) -> TickOutput:
         cfg = self.core.config
@@ -99,7 +101,7 @@ class AgentParticipant:
         aircraft = {"id": cfg.id, "kind": "uav", "icao": f"{cfg.icao:06X}", **out.truth}
         tracks = [{"observer": cfg.id, **t} for t in out.tracks]
         return TickOutput(
-            frames=[(cfg.icao, f.frame, FrameMeta(f.t_sent_s, f.seq, step)) for f in out.frames],
+            frames=[(cfg.icao, f.frame, f.t_sent_s, f.seq) for f in out.frames],
             truth={"aircraft": [aircraft], "tracks": tracks},
             events=[{"id": cfg.id, **e} for e in out.events],
             done=self.core.arrived,
@@ -139,9 +141,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         scenario = json.loads(args.scenario_json.read_text())
-        config = agent_config_from_scenario(scenario, args.id)
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        print(f"uavsim agent: {args.scenario_json}: {exc}", file=sys.stderr)
+    except (OSError, ValueError) as exc:
+        print(f"uavsim agent: --scenario-json: {args.scenario_json}: {exc}", file=sys.stderr)
         return 2
     settings = NodeSettings(
         run=args.run,
@@ -152,4 +153,16 @@ def main(argv: list[str] | None = None) -> int:
         clock=str(scenario["clock"]),
         time_scale=float(scenario["time_scale"]),
     )
-    return Node(settings, config_from_args(args)).run(AgentParticipant(AgentCore(config)))
+    return run_agent(scenario, args.id, settings, config_from_args(args))
+
+
+def run_agent(
+    scenario: dict[str, Any], uav_id: str, settings: NodeSettings, zenoh_config: Any
+) -> int:
+    """Build UAV `uav_id` of a (validated, plain-dict) scenario and run it to the end."""
+    try:
+        config = agent_config_from_scenario(scenario, uav_id)
+    except (ValueError, KeyError, TypeError) as exc:
+        print(f"uavsim agent: {exc}", file=sys.stderr)
+        return 2
+    return Node(settings, zenoh_config).run(AgentParticipant(AgentCore(config)))

@@ -1,3 +1,5 @@
+import itertools
+
 import numpy as np
 import pytest
 
@@ -29,7 +31,7 @@ def test_positions_alternate_even_and_odd():
     frames = _run(SquitterSchedule(1, seed=0), 60.0, 0.25)
     kinds = [f.kind for f in frames if f.kind in (FrameKind.POSITION_EVEN, FrameKind.POSITION_ODD)]
     assert kinds[0] is FrameKind.POSITION_EVEN
-    assert all(a is not b for a, b in zip(kinds, kinds[1:], strict=False))
+    assert all(a is not b for a, b in itertools.pairwise(kinds))
 
 
 def test_same_seed_same_instants_whatever_the_step():

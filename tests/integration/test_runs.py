@@ -149,9 +149,9 @@ def _agent_pids(out: Path, agent_id: str) -> list[int]:
             argv = (entry / "cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        if str(out / "scenario.json").encode() in argv and b"--id" in argv:
-            if argv[argv.index(b"--id") + 1] == agent_id.encode():
-                pids.append(int(entry.name))
+        mine = str(out / "scenario.json").encode() in argv and b"--id" in argv
+        if mine and argv[argv.index(b"--id") + 1] == agent_id.encode():
+            pids.append(int(entry.name))
     return pids
 
 

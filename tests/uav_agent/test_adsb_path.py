@@ -38,7 +38,7 @@ def test_straight_flight_through_adsb_is_tracked_within_15_m_rms(filter_name):
                     icao, report.t_s, (report.vx_mps, report.vy_mps, report.vz_mps)
                 )
         if t_s >= 20.0 and icao in tracker:  # settled
-            (x, y, z), _ = tracker.straight_states(t_s)[icao]
+            (x, y, _), _ = tracker.straight_states(t_s)[icao]
             truth = p0 + v * t_s
             errors.append(math.hypot(x - truth[0], y - truth[1]))
     rms = math.sqrt(np.mean(np.square(errors)))
