@@ -124,6 +124,7 @@ class _Listener:
 
 
 _WAKE = object()
+_BATCH_FRAMES = 256
 
 
 class FeedServer:
@@ -300,13 +301,19 @@ class FeedServer:
 
     def _drain(self) -> None:
         self._wake_pending = False
-        if not self._inbox:
-            return
+        # In batches, sending after each: a burst never lands in a client's
+        # buffer all at once, so only a client that really does not read fills it.
+        while self._inbox:
+            self._drain_batch(_BATCH_FRAMES)
+
+    def _drain_batch(self, max_frames: int) -> None:
         wanted = {c.fmt for c in self._clients.values()}
         chunks = {fmt: bytearray() for fmt in FORMATS}
         inbox = self._inbox
         s = self.settings
-        while inbox:
+        for _ in range(max_frames):
+            if not inbox:
+                break
             t_s, frame = inbox.popleft()
             try:
                 counter = counter_of(t_s)

@@ -249,9 +249,12 @@ def _unescape(buf: bytearray, start: int, count: int) -> tuple[bytearray | None,
     Returns (body, index after it); (None, -1) if the buffer ends first; (None,
     index of the marker) if an unescaped 0x1A interrupts the body.
     """
+    n = len(buf)
+    end = start + count
+    if end <= n and buf.find(_ESC, start, end) < 0:
+        return buf[start:end], end  # the usual case: nothing escaped
     body = bytearray()
     j = start
-    n = len(buf)
     while len(body) < count:
         if j >= n:
             return None, -1
