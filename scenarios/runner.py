@@ -28,6 +28,7 @@ import subprocess
 import sys
 import time
 import uuid
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -62,6 +63,11 @@ class RunOptions:
     stall_timeout_s: float = 60.0
     # For fault tests: extra arguments per process id.
     extra_args: dict[str, list[str]] = field(default_factory=dict)
+    # The run id (default <name>-<8 hex>), and a hook called as on_ready(run_id,
+    # router endpoint) once the router is up, before any process starts (the ADS-B
+    # feed of `uavsim run --feed` attaches there).
+    run_id: str | None = None
+    on_ready: Callable[[str, str], None] | None = None
 
 
 @dataclass
@@ -259,7 +265,7 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     scenario_json = out_dir / "scenario.json"
     scenario_json.write_text(json.dumps(scenario_dict, indent=2, sort_keys=True) + "\n")
 
-    run_id = f"{scenario.name}-{uuid.uuid4().hex[:8]}"
+    run_id = options.run_id or f"{scenario.name}-{uuid.uuid4().hex[:8]}"
     keys = RunKeys(run_id)
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
     procs_ids = process_ids(scenario_dict)
@@ -308,6 +314,8 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
             sub = session.declare_subscriber(keys.everything, on_sample)
             live = session.liveliness().declare_subscriber(keys.alive_all, on_alive, history=True)
             try:
+                if options.on_ready is not None:
+                    options.on_ready(run_id, endpoint)
                 for pid in procs_ids:
                     module = "traffic_gen" if pid == TRAFFIC_ID else "uav_agent"
                     argv = [
