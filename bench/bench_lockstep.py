@@ -37,7 +37,7 @@ def in_process(scenario_path: Path) -> tuple[float, float, int]:
     agents = [AgentCore(agent_config_from_scenario(scenario, u["id"])) for u in scenario["uavs"]]
     traffic = traffic_core_from_scenario(scenario) if scenario["intruders"] else None
     step_s = float(scenario["step_s"])
-    n_steps = int(math.floor(float(scenario["duration_s"]) / step_s + 1e-9)) + 1
+    n_steps = math.floor(float(scenario["duration_s"]) / step_s + 1e-9) + 1
     t0 = time.perf_counter()
     step = 0
     for step in range(n_steps):
@@ -103,9 +103,8 @@ def main(argv: list[str] | None = None) -> int:
             (name, steps, sim_b / wall_b, sim_d / wall_d, (sim_d / wall_d) / (sim_b / wall_b))
         )
     print(f"machine: {os.cpu_count()} cores; load average {os.getloadavg()[0]:.1f}")
-    print(
-        f"{'scenario':16s} {'steps':>7s} {'in-process x RT':>16s} {'distributed x RT':>17s} {'ratio':>6s}"
-    )
+    head = ("scenario", "steps", "in-process x RT", "distributed x RT", "ratio")
+    print(f"{head[0]:16s} {head[1]:>7s} {head[2]:>16s} {head[3]:>17s} {head[4]:>6s}")
     for name, steps, base, dist, ratio in rows:
         print(f"{name:16s} {steps:7d} {base:16.1f} {dist:17.1f} {ratio:6.2f}")
     return 0
