@@ -7,6 +7,7 @@ uavsim agent ...             one UAV agent process (what `run` starts)
 uavsim traffic ...           the traffic generator process (what `run` starts)
 uavsim adsb encode|decode    encode DF17 frames / decode frames with pyModeS
 uavsim filters               the paper's section 5.1 filter comparison
+uavsim feed|ingest|replay    ADS-B tool bridges: Beast/AVR/SBS feeds, ingest, replay
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import time
 from pathlib import Path
 
 from broadcaster import cli_adsb
+from scenarios import feeds_cli
 
 __all__ = ["build_parser", "main"]
 
@@ -53,10 +55,26 @@ def _cmd_run(args: argparse.Namespace) -> int:
         if args.out
         else Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     )
-    result = run_scenario(
-        scenario,
-        RunOptions(out_dir=out_dir, progress=not args.quiet, fail_on_los=args.fail_on_los),
-    )
+    # --- --run-id / --feed (scenarios.feeds_cli) ---
+    try:
+        hooks = feeds_cli.RunHooks(args)
+    except ValueError as exc:
+        print(f"uavsim run: {exc}", file=sys.stderr)
+        return 2
+    try:
+        result = run_scenario(
+            scenario,
+            RunOptions(
+                out_dir=out_dir,
+                progress=not args.quiet,
+                fail_on_los=args.fail_on_los,
+                run_id=hooks.run_id,
+                on_ready=hooks.on_ready,
+            ),
+        )
+    finally:
+        hooks.close()
+    # --- end --run-id / --feed ---
     return result.exit_code
 
 
@@ -154,6 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--fail-on-los", action="store_true", help="exit 1 if any pair lost separation"
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    feeds_cli.add_run_arguments(run)  # --run-id, --feed and the feed options
     run.set_defaults(func=_cmd_run)
 
     validate = sub.add_parser("validate", help="check scenario files without running them")
@@ -178,6 +197,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.set_defaults(func=func)
 
     cli_adsb.register(sub)
+    feeds_cli.register(sub)
     return parser
 
 

@@ -1,0 +1,534 @@
+"""`uavsim ingest`: real or recorded ADS-B into a run, as intruders the agents hear.
+
+Sources (exactly one)::
+
+    --beast HOST:PORT   a receiver's Beast binary output (dump1090/readsb, port 30005)
+    --avr HOST:PORT     a receiver's AVR raw text output (port 30002)
+    --file FILE         a recording: AVR lines (``*...;``, ``@...;`` or ``<...;``),
+                        e.g. a run's ``adsb.log``, or raw Beast bytes (a file
+                        whose first byte is 0x1A)
+
+Every DF17/DF18 extended squitter with a good CRC is republished on the run's
+key ``uavsim/<run>/air/adsb/<ICAO>`` (14 raw bytes), so agents hear it like
+any other transmitter: it becomes an intruder that they track and avoid.
+Other downlink formats (surveillance replies, Mode A/C) are valid but carry
+no ADS-B state: they are counted as ``skipped``. Malformed lines, cut Beast
+messages and bad CRCs are counted as ``bad`` and dropped. ``--icao`` keeps
+only the given addresses (e.g. one aircraft of a recording).
+
+Simulated time (``FrameMeta.t_sent_s``):
+
+- the run's clock is the newest ``t_sent_s`` heard on the run's own
+  ``air/adsb/*`` frames (its UAVs and traffic), extrapolated at
+  ``--time-scale`` by at most 1 s between frames. The ingest waits (at most
+  ``--wait-s``) for the run to start transmitting, and stops when the run has
+  been silent for ``--idle-exit-s``;
+- live sources: each frame is stamped with the run's clock when it arrives;
+- files with timestamps: ``t_sim = t_file - t_first + start``, with ``start``
+  = ``--start-s`` if given, else the run's clock when the first frame goes
+  out. A recording made by this simulator (``adsb.log``, whose counters are
+  simulated time) replayed with ``--start-s 0`` puts every frame at the time
+  it was recorded. Frames go out when the run's clock reaches ``t_sim -
+  --lead-s`` (agents hold a frame until its time has come);
+- untimed lines in a file are stamped with the run's clock as they are read
+  (a file of them goes out at once).
+
+``FrameMeta.seq`` counts per address from 0; ``step`` is -1 (not a lockstep
+sender). The lockstep processes do not wait for the ingest, so a lockstep run
+may step past frames before they arrive: run the scenario with
+``--clock realtime`` when it has ingested traffic.
+
+Exit codes: 0 done (end of file, the run ended, or Ctrl-C); 1 the run never
+transmitted within ``--wait-s``; 2 bad input (one line naming the option).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import logging
+import signal
+import socket
+import sys
+import threading
+import time
+from collections import Counter
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from broadcaster.feeds import (
+    ADSB_CLOCK_HZ,
+    BEAST_TYPE_MODE_AC,
+    AvrLineSplitter,
+    BeastParser,
+    FeedFormatError,
+    adsb_icao,
+    parse_avr,
+)
+from broadcaster.keys import FrameMeta, RunKeys, validate_name
+
+__all__ = [
+    "IngestCounts",
+    "Recording",
+    "RunClock",
+    "build_parser",
+    "classify_frame",
+    "main",
+    "parse_host_port",
+    "read_recording",
+    "run_from_args",
+]
+
+log = logging.getLogger(__name__)
+
+PREFIX = "uavsim ingest"
+EXIT_OK = 0
+EXIT_NO_RUN = 1
+EXIT_BAD_INPUT = 2
+
+
+class IngestInputError(ValueError):
+    """A command-line value or input file that cannot be used; printed as one line."""
+
+
+# --------------------------------------------------------------------------- pure parts
+
+
+@dataclass
+class IngestCounts:
+    """What happened to every message read: published, skipped (not ADS-B), bad, early."""
+
+    published: int = 0
+    skipped: int = 0
+    bad: int = 0
+    filtered: int = 0
+    early: int = 0
+    addresses: Counter[int] = field(default_factory=Counter)
+
+    def line(self) -> str:
+        return (
+            f"{self.published} frames published ({len(self.addresses)} addresses), "
+            f"{self.bad} bad, {self.skipped} skipped (not ADS-B), "
+            f"{self.filtered} filtered out, {self.early} before the run's clock"
+        )
+
+
+def classify_frame(frame: bytes) -> tuple[str, int | None]:
+    """("adsb", icao) for a DF17/18 squitter with a good CRC; ("skipped", None) for
+    another valid Mode S length; ("bad", None) otherwise (a broken squitter)."""
+    if len(frame) not in (7, 14):
+        return "bad", None
+    icao = adsb_icao(frame)
+    if icao is not None:
+        return "adsb", icao
+    if len(frame) == 14 and frame[0] >> 3 in (17, 18):
+        return "bad", None  # an extended squitter that fails its CRC
+    return "skipped", None
+
+
+@dataclass(frozen=True)
+class Recording:
+    """The frames of a file in file order: (file time in s or None, frame)."""
+
+    frames: list[tuple[float | None, bytes]]
+    bad: int
+
+
+def read_recording(path: Path) -> Recording:
+    """Read an AVR text or raw Beast recording (see the module docstring).
+
+    Raises:
+        IngestInputError: the file cannot be read, or is neither AVR text nor Beast.
+    """
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise IngestInputError(f"--file: {path}: {exc.strerror}") from None
+    frames: list[tuple[float | None, bytes]] = []
+    if data[:1] == b"\x1a":
+        parser = BeastParser(max_buffer_bytes=len(data) + 1)
+        for msg in parser.feed(data):
+            if msg.type != BEAST_TYPE_MODE_AC:
+                frames.append((msg.counter / ADSB_CLOCK_HZ, msg.frame))
+        return Recording(frames, parser.bad)
+    try:
+        text = data.decode("ascii")
+    except UnicodeDecodeError:
+        raise IngestInputError(
+            f"--file: {path}: neither AVR text nor Beast binary (first byte "
+            f"0x{data[0]:02X}, not 0x1A)"
+        ) from None
+    bad = 0
+    for line in text.splitlines():
+        if not line.strip():
+            continue
+        try:
+            avr = parse_avr(line)
+        except FeedFormatError:
+            bad += 1
+            continue
+        frames.append((None if avr.counter is None else avr.counter / ADSB_CLOCK_HZ, avr.frame))
+    if not frames and bad:
+        raise IngestInputError(f"--file: {path}: no AVR line in {bad} lines")
+    return Recording(frames, bad)
+
+
+class RunClock:
+    """The run's simulated time, from the frames its own transmitters put on the air.
+
+    ``observe(t_sent_s, wall_s)`` from any thread (cheap); ``now(wall_s)`` is the
+    newest ``t_sent_s`` plus the wall time since it was heard times
+    ``time_scale``, at most ``max_extrapolation_s``; None before any frame.
+    """
+
+    def __init__(self, time_scale: float = 1.0, max_extrapolation_s: float = 1.0) -> None:
+        self.time_scale = time_scale
+        self.max_extrapolation_s = max_extrapolation_s
+        self._latest: tuple[float, float] | None = None  # (t_sent_s, wall_s)
+
+    def observe(self, t_sent_s: float, wall_s: float) -> None:
+        latest = self._latest
+        if latest is None or t_sent_s > latest[0]:
+            self._latest = (t_sent_s, wall_s)
+
+    def now(self, wall_s: float) -> float | None:
+        latest = self._latest
+        if latest is None:
+            return None
+        t_s, heard_s = latest
+        return t_s + min(max(wall_s - heard_s, 0.0) * self.time_scale, self.max_extrapolation_s)
+
+    def silent_for_s(self, wall_s: float) -> float:
+        latest = self._latest
+        return 0.0 if latest is None else wall_s - latest[1]
+
+
+def parse_host_port(option: str, text: str) -> tuple[str, int]:
+    host, sep, port_text = text.rpartition(":")
+    if not sep or not host or not port_text.isdigit() or not 0 < int(port_text) < 65536:
+        raise IngestInputError(f"{option}: {text!r} must be HOST:PORT with PORT 1-65535")
+    return host.strip("[]"), int(port_text)
+
+
+# --------------------------------------------------------------------------- shell
+
+
+def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
+    from broadcaster.zenoh_io import add_zenoh_args
+
+    parser = parser or argparse.ArgumentParser(prog=PREFIX)
+    parser.description = (
+        "Republish a real receiver's ADS-B feed (Beast or AVR, as dump1090 and readsb serve "
+        "them) or a recording (AVR lines or raw Beast bytes, e.g. a run's adsb.log) on a "
+        "run's Zenoh ADS-B keys, so that the traffic in it becomes intruders the agents "
+        "track and avoid. Connect it to the router `uavsim run` prints. File timestamps "
+        "are mapped onto simulated time (see --start-s); live frames get the run's current "
+        "simulated time. Use --clock realtime for the run: lockstep processes do not wait "
+        "for the ingest. Exit codes: 0 done, 1 the run never transmitted, 2 bad input."
+    )
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--beast", metavar="HOST:PORT", help="a Beast binary TCP feed")
+    source.add_argument("--avr", metavar="HOST:PORT", help="an AVR raw text TCP feed")
+    source.add_argument("--file", metavar="FILE", help="an AVR text or raw Beast recording")
+    parser.add_argument("--run", required=True, help="run id (the Zenoh key prefix of the run)")
+    parser.add_argument(
+        "--icao",
+        action="append",
+        default=[],
+        metavar="HEX",
+        help="republish only this 24-bit address, 6 hex digits (repeatable)",
+    )
+    parser.add_argument(
+        "--start-s",
+        metavar="S",
+        help="simulated time of a recording's first frame (default: the run's time when "
+        "it goes out; 0 replays a uavsim adsb.log at its recorded times)",
+    )
+    parser.add_argument(
+        "--time-scale",
+        default="1",
+        metavar="X",
+        help="the run's simulated seconds per wall second, to extrapolate its clock "
+        "between frames (default 1; give the run's --time-scale)",
+    )
+    parser.add_argument(
+        "--lead-s",
+        default="1",
+        metavar="S",
+        help="publish a recorded frame this much before its time (default 1)",
+    )
+    parser.add_argument(
+        "--wait-s",
+        default="120",
+        metavar="S",
+        help="longest wait for the run to start transmitting (default 120)",
+    )
+    parser.add_argument(
+        "--idle-exit-s",
+        default="10",
+        metavar="S",
+        help="stop once the run has been silent this long, wall seconds (default 10)",
+    )
+    parser.add_argument("--log-level", default="WARNING", help="Python logging level")
+    add_zenoh_args(parser, default_mode="client")
+    return parser
+
+
+def _number(option: str, text: str, *, low: float, strict: bool = False) -> float:
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        value = float("nan")
+    ok = value > low if strict else value >= low
+    if not (ok and value < float("inf")):
+        relation = ">" if strict else ">="
+        raise IngestInputError(f"{option}: {text!r} must be a number {relation} {low:g}")
+    return value
+
+
+def _icao(text: str) -> int:
+    t = text.strip()
+    if len(t) != 6 or any(c not in "0123456789abcdefABCDEF" for c in t):
+        raise IngestInputError(f"--icao: {text!r} must be 6 hex digits")
+    return int(t, 16)
+
+
+@dataclass(frozen=True)
+class _Options:
+    run: str
+    source: str
+    target: Any  # (host, port) or Path
+    icaos: frozenset[int]
+    start_s: float | None
+    time_scale: float
+    lead_s: float
+    wait_s: float
+    idle_exit_s: float
+
+
+def _options(args: argparse.Namespace) -> _Options:
+    validate_name("--run", args.run)
+    target: Path | tuple[str, int]
+    if args.file is not None:
+        source, target = "file", Path(args.file)
+    elif args.beast is not None:
+        source, target = "beast", parse_host_port("--beast", args.beast)
+    else:
+        source, target = "avr", parse_host_port("--avr", args.avr)
+    start_s = None
+    if args.start_s is not None:
+        start_s = _number("--start-s", args.start_s, low=0.0)
+        if source != "file":
+            raise IngestInputError("--start-s: only a --file has times to map")
+    return _Options(
+        run=args.run,
+        source=source,
+        target=target,
+        icaos=frozenset(_icao(t) for t in args.icao),
+        start_s=start_s,
+        time_scale=_number("--time-scale", args.time_scale, low=0.0, strict=True),
+        lead_s=_number("--lead-s", args.lead_s, low=0.0),
+        wait_s=_number("--wait-s", args.wait_s, low=0.0),
+        idle_exit_s=_number("--idle-exit-s", args.idle_exit_s, low=0.0, strict=True),
+    )
+
+
+def _fail(message: object) -> int:
+    print(f"{PREFIX}: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def run_from_args(args: argparse.Namespace) -> int:
+    """The `uavsim ingest` command; returns its exit code."""
+    from broadcaster.zenoh_io import config_from_args
+
+    logging.basicConfig(
+        level=str(args.log_level).upper(), format="%(asctime)s ingest %(levelname)s %(message)s"
+    )
+    try:
+        opts = _options(args)
+        recording = read_recording(opts.target) if opts.source == "file" else None
+        config = config_from_args(args)
+    except ValueError as exc:
+        return _fail(exc)
+    return _Ingest(opts, config).run(recording)
+
+
+class _Ingest:
+    def __init__(self, opts: _Options, config: Any) -> None:
+        self.opts = opts
+        self.config = config
+        self.keys = RunKeys(opts.run)
+        self.clock = RunClock(opts.time_scale)
+        self.counts = IngestCounts()
+        self.stop = threading.Event()
+        self._seq: Counter[int] = Counter()
+
+    def run(self, recording: Recording | None) -> int:
+        import zenoh
+
+        def request_stop(_signum: int, _frame: object) -> None:
+            self.stop.set()
+
+        old = {}
+        if threading.current_thread() is threading.main_thread():
+            old = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+        clock = self.clock
+
+        def on_frame(sample: zenoh.Sample) -> None:
+            # Only the run's clock is read here; no exception may escape.
+            with contextlib.suppress(Exception):
+                att = sample.attachment
+                if att is not None:
+                    clock.observe(FrameMeta.unpack(att.to_bytes()).t_sent_s, time.monotonic())
+
+        try:
+            with zenoh.open(self.config) as session:
+                sub = session.declare_subscriber(
+                    self.keys.adsb_all, on_frame, allowed_origin=zenoh.Locality.REMOTE
+                )
+                try:
+                    code = self._run(session, recording)
+                finally:
+                    time.sleep(0.2)  # let the router forward the last puts
+                    sub.undeclare()
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+        if recording is not None:
+            self.counts.bad += recording.bad
+        print(f"{PREFIX}: {self.counts.line()}", file=sys.stderr)
+        return code
+
+    def _run(self, session: Any, recording: Recording | None) -> int:
+        deadline = time.monotonic() + self.opts.wait_s
+        while self.clock.now(time.monotonic()) is None:
+            if self.stop.is_set():
+                return EXIT_OK
+            if time.monotonic() > deadline:
+                print(
+                    f"{PREFIX}: run {self.opts.run}: no frame on the air within "
+                    f"{self.opts.wait_s:g} s (is it running, and is --connect its router?)",
+                    file=sys.stderr,
+                )
+                return EXIT_NO_RUN
+            time.sleep(0.02)
+        log.info("run %s is on the air at t=%.1f s", self.opts.run, self._now())
+        if recording is not None:
+            self._play(session, recording)
+        else:
+            self._live(session)
+        return EXIT_OK
+
+    def _now(self) -> float:
+        return self.clock.now(time.monotonic()) or 0.0
+
+    def _run_over(self) -> bool:
+        return self.stop.is_set() or self.clock.silent_for_s(time.monotonic()) > (
+            self.opts.idle_exit_s
+        )
+
+    def _publish(self, session: Any, frame: bytes, t_s: float) -> None:
+        import zenoh
+
+        kind, icao = classify_frame(frame)
+        if kind != "adsb" or icao is None:
+            setattr(self.counts, kind, getattr(self.counts, kind) + 1)
+            return
+        if self.opts.icaos and icao not in self.opts.icaos:
+            self.counts.filtered += 1
+            return
+        meta = FrameMeta(t_s, self._seq[icao], -1)
+        self._seq[icao] += 1
+        session.put(
+            self.keys.adsb(icao),
+            frame,
+            attachment=meta.pack(),
+            congestion_control=zenoh.CongestionControl.BLOCK,
+            priority=zenoh.Priority.DATA,
+        )
+        self.counts.published += 1
+        self.counts.addresses[icao] += 1
+
+    def _play(self, session: Any, recording: Recording) -> None:
+        timed = [t for t, _ in recording.frames if t is not None]
+        first = timed[0] if timed else 0.0
+        start = self.opts.start_s if self.opts.start_s is not None else self._now()
+        offset = start - first
+        for t_file, frame in recording.frames:
+            if t_file is None:
+                self._publish(session, frame, self._now())
+                continue
+            t_sim = t_file + offset
+            while self._now() < t_sim - self.opts.lead_s:
+                if self._run_over():
+                    return
+                time.sleep(0.01)
+            self._publish(session, frame, t_sim)
+            if self.stop.is_set():
+                return
+
+    def _live(self, session: Any) -> None:
+        host, port = self.opts.target
+        backoff_s = 0.5
+        while not self._run_over():
+            try:
+                with socket.create_connection((host, port), timeout=5.0) as sock:
+                    sock.settimeout(0.2)
+                    backoff_s = 0.5
+                    log.info("connected to %s:%d (%s)", host, port, self.opts.source)
+                    for frame in self._frames(sock):
+                        t_s = self.clock.now(time.monotonic())
+                        if t_s is None:
+                            self.counts.early += 1
+                            continue
+                        self._publish(session, frame, t_s)
+            except OSError as exc:
+                log.warning("%s:%d: %s; retrying in %.1f s", host, port, exc, backoff_s)
+                if self.stop.wait(backoff_s):
+                    return
+                backoff_s = min(backoff_s * 2, 10.0)
+
+    def _frames(self, sock: socket.socket) -> Iterator[bytes]:
+        parse: Callable[[bytes], list[bytes]]
+        if self.opts.source == "beast":
+            beast = BeastParser()
+
+            def parse(chunk: bytes) -> list[bytes]:
+                out = [m.frame for m in beast.feed(chunk) if m.type != BEAST_TYPE_MODE_AC]
+                self.counts.bad += beast.bad
+                beast.bad = 0
+                return out
+
+        else:
+            splitter = AvrLineSplitter()
+
+            def parse(chunk: bytes) -> list[bytes]:
+                out = []
+                for line in splitter.feed(chunk):
+                    try:
+                        out.append(parse_avr(line).frame)
+                    except FeedFormatError:
+                        self.counts.bad += 1
+                self.counts.bad += splitter.bad
+                splitter.bad = 0
+                return out
+
+        while not self._run_over():
+            try:
+                chunk = sock.recv(65536)
+            except TimeoutError:
+                continue
+            if not chunk:
+                raise ConnectionError("the feed closed the connection")
+            yield from parse(chunk)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    return run_from_args(build_parser().parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
