@@ -134,6 +134,13 @@ def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.asarray(a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1], dtype=np.float64)
 
 
+def _quadratic_roots(A: FloatArray, B: FloatArray, C: FloatArray) -> FloatArray:
+    """Real roots of A x^2 + B x + C = 0, both of each (nan/inf when absent); stable form."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = -0.5 * (B + np.copysign(np.sqrt(B * B - 4.0 * A * C), B))
+        return np.concatenate([q / A, C / q])
+
+
 class _Problem:
     """The resolution geometry of one call; the caller does the bookkeeping."""
 
@@ -175,6 +182,7 @@ class _Problem:
         self.scale = self.s + dv_max + vmax + 1.0
         self.tol_v = 1e-12 * self.scale
         self._curves_built = False
+        self._obstacles_built = False
 
     # --- mapping and tests -------------------------------------------------------------
 
@@ -225,12 +233,13 @@ class _Problem:
 
     # --- curves --------------------------------------------------------------------------
 
-    def _build_curves(self) -> None:
-        """Obstacle, box and kink curves as arrays (lines P + t E, circles C + rho e^(i psi))."""
-        if self._curves_built:
+    def _obstacles(self) -> None:
+        """Obstacle boundaries: cone edges and half-plane lines (P + t E), truncation arcs."""
+        if self._obstacles_built:
             return
-        self._curves_built = True
+        self._obstacles_built = True
         r_hair = self.R * (1.0 + _HAIR)
+        self.r_hair = r_hair
         present = self.d > 0.0  # coincident: every motion opens the range, nothing to forbid
         cone = np.flatnonzero(present & ~self.los)
         half = np.flatnonzero(present & self.los)
@@ -245,61 +254,63 @@ class _Problem:
         P_edges = np.concatenate([Vc, Vc])
         # half-planes of the intruders inside R: D . (w - v_int) = -hair
         Uh = U[half]
-        P_half = self.V[half] - _HAIR * self.scale * Uh
+        self.U_half = Uh
+        self.V_half = self.V[half]
+        self.half_shift = _HAIR * self.scale
+        P_half = self.V_half - self.half_shift * Uh
         E_half = np.stack([-Uh[:, 1], Uh[:, 0]], axis=-1)
-        nb = 2 * len(cone) + len(half)
-        heads = self.h + np.array([self.dh_max, -self.dh_max, 0.0])
-        E_origin = np.stack([np.sin(heads), np.cos(heads)], axis=-1)
-        self.kray = nb + 2
-        self.LP = np.concatenate([P_edges, P_half, np.zeros((3, 2))])
-        self.LE = np.concatenate([E_edges, E_half, E_origin])
-        inf = math.inf
-        self.Llo = np.concatenate([np.zeros(2 * len(cone)), np.full(len(half), -inf), np.zeros(3)])
-        self.Lhi = np.full(nb + 3, inf)
-        self.Lrole = np.array([_BOUND] * nb + [_BOX, _BOX, _KRAY])
-        self.Lowner = np.concatenate([cone, cone, half, [-1, -1, -1]]).astype(int)
-
-        centres: list[FloatArray] = []
-        radii: list[float] = []
-        roles: list[int] = []
-        owners: list[int] = []
-        tangents = np.zeros((0, 6))
+        self.cone = cone
+        self.half = half
+        self.ob_P = np.concatenate([P_edges, P_half]).reshape(-1, 2)
+        self.ob_E = np.concatenate([E_edges, E_half]).reshape(-1, 2)
+        self.ob_lo = np.concatenate([np.zeros(2 * len(cone)), np.full(len(half), -math.inf)])
+        self.ob_owner = np.concatenate([cone, cone, half]).astype(int)
+        self.ob_C = np.zeros((0, 2))
+        self.ob_tangents = np.zeros((0, 6))
         if math.isfinite(self.T) and len(cone):
             # truncation arcs, and where each edge touches its own arc
             C1 = Vc + Dc / self.T
-            centres.extend(C1)
-            radii.extend([r_hair / self.T] * len(cone))
-            roles.extend([_BOUND] * len(cone))
-            owners.extend(cone.tolist())
+            self.ob_C = C1
             C2 = np.concatenate([C1, C1])
             t_touch = _dot(np.concatenate([Dc, Dc]) / self.T, E_edges)
             foot = P_edges + t_touch[:, None] * E_edges
             psi = np.arctan2(foot[:, 1] - C2[:, 1], foot[:, 0] - C2[:, 0])
             line_id = np.arange(2 * len(cone), dtype=float)
             circle_id = np.concatenate([np.arange(len(cone)), np.arange(len(cone))]).astype(float)
-            tangents = np.column_stack([foot, line_id, t_touch, circle_id, psi])
-        origin = np.zeros(2)
-        centres.append(origin)
-        radii.append(self.s + self.dv_hi)
-        roles.append(_BOX)
-        owners.append(-1)
+            self.ob_tangents = np.column_stack([foot, line_id, t_touch, circle_id, psi])
+        self.ob_r = r_hair / self.T if math.isfinite(self.T) else 0.0
+
+    def _build_curves(self) -> None:
+        """All curves of the compound search: obstacles, then box and kink curves."""
+        if self._curves_built:
+            return
+        self._curves_built = True
+        self._obstacles()
+        nb = len(self.ob_P)
+        heads = self.h + np.array([self.dh_max, -self.dh_max, 0.0])
+        self.kray = nb + 2
+        self.LP = np.concatenate([self.ob_P, np.zeros((3, 2))])
+        self.LE = np.concatenate([self.ob_E, np.stack([np.sin(heads), np.cos(heads)], axis=-1)])
+        self.Llo = np.concatenate([self.ob_lo, np.zeros(3)])
+        self.Lhi = np.full(nb + 3, math.inf)
+        self.Lrole = np.array([_BOUND] * nb + [_BOX, _BOX, _KRAY])
+        self.Lowner = np.concatenate([self.ob_owner, [-1, -1, -1]]).astype(int)
+        nc = len(self.ob_C)
+        radii = [self.s + self.dv_hi]
+        roles = [_BOX]
         if self.s + self.dv_lo > 0.0:
-            centres.append(origin)
             radii.append(self.s + self.dv_lo)
             roles.append(_BOX)
-            owners.append(-1)
         self.kcirc = -1
         if self.s > 0.0:
-            self.kcirc = len(radii)
-            centres.append(origin)
+            self.kcirc = nc + len(radii)
             radii.append(self.s)
             roles.append(_KCIRC)
-            owners.append(-1)
-        self.CC = np.array(centres).reshape(-1, 2)
-        self.Cr = np.array(radii)
-        self.Crole = np.array(roles, dtype=int)
-        self.Cowner = np.array(owners, dtype=int)
-        self.tangents = tangents
+        self.CC = np.concatenate([self.ob_C, np.zeros((len(radii), 2))])
+        self.Cr = np.concatenate([np.full(nc, self.ob_r), radii])
+        self.Crole = np.array([_BOUND] * nc + roles, dtype=int)
+        self.Cowner = np.concatenate([self.cone[:nc], np.full(len(radii), -1)]).astype(int)
+        self.tangents = self.ob_tangents
 
     # --- intersections (vectorised over pairs) -------------------------------------------
 
@@ -385,26 +396,62 @@ class _Problem:
         return np.asarray(np.hypot(miss[..., 0], miss[..., 1]).min(axis=1), dtype=np.float64)
 
     def speed(self) -> tuple[float, float] | None:
-        self._build_curves()
-        bl = np.flatnonzero(self.Lrole == _BOUND)
-        bc = np.flatnonzero(self.Crole == _BOUND)
-        k = np.full(len(bl), self.kray)
-        _, sig_l, _, _, _ = self._line_line(k, bl)
-        _, sig_c, _, _, _ = self._line_circle(np.full(len(bc), self.kray), bc)
-        sigma = np.concatenate([sig_l, sig_c, [0.0]])
+        """Smallest |dv| along the track: crossings of the ray sigma u(h), in closed form."""
+        self._obstacles()
+        ux, uy = math.sin(self.h), math.cos(self.h)
+        sigmas = [np.zeros(1)]
+        if len(self.cone):
+            D, V = self.D[self.cone], self.V[self.cone]
+            r2 = self.r_hair * self.r_hair
+            # cone edges: cross(D, sigma u - V)^2 = R^2 |sigma u - V|^2
+            a = D[:, 0] * uy - D[:, 1] * ux
+            b = D[:, 1] * V[:, 0] - D[:, 0] * V[:, 1]
+            uv = V[:, 0] * ux + V[:, 1] * uy
+            sigmas.append(
+                _quadratic_roots(a * a - r2, 2.0 * (a * b + r2 * uv), b * b - r2 * _dot(V, V))
+            )
+            if math.isfinite(self.T):
+                # truncation arc: |D + T V - T sigma u| = R
+                G = D + self.T * V
+                gu = G[:, 0] * ux + G[:, 1] * uy
+                with np.errstate(invalid="ignore"):
+                    sq = np.sqrt(gu * gu - _dot(G, G) + r2)
+                sigmas.append(np.concatenate([gu - sq, gu + sq]) / self.T)
+        if len(self.half):
+            # half-plane line: U . (sigma u - V) = -hair
+            den = self.U_half[:, 0] * ux + self.U_half[:, 1] * uy
+            with np.errstate(divide="ignore", invalid="ignore"):
+                sigmas.append((_dot(self.U_half, self.V_half) - self.half_shift) / den)
+        sigma = np.concatenate(sigmas)
+        sigma = sigma[np.isfinite(sigma)]
         dv, dh, ok = self.settle(sigma - self.s, np.zeros_like(sigma))
         return self._pick(dv[ok], dh[ok], np.abs(dv[ok]), 1e-9 * self.scale)
 
     def heading(self) -> tuple[float, float] | None:
-        self._build_curves()
-        if self.kcirc < 0:
+        """Smallest |dheading| at constant speed: crossings of the circle |w| = s."""
+        if self.s <= 0.0:
             return None
-        bl = np.flatnonzero(self.Lrole == _BOUND)
-        bc = np.flatnonzero(self.Crole == _BOUND)
-        p_l, _, _, _, _ = self._line_circle(bl, np.full(len(bl), self.kcirc))
-        p_c, _, _, _, _ = self._circle_circle(bc, np.full(len(bc), self.kcirc))
-        pts = np.concatenate([p_l, p_c])
-        _, dh = self.dv_dh(pts)
+        self._obstacles()
+        s2 = self.s * self.s
+        # lines P + t E (|E| = 1) against the circle of radius s about the origin
+        P, E = self.ob_P, self.ob_E
+        b = _dot(E, P)
+        with np.errstate(invalid="ignore"):
+            sq = np.sqrt(b * b - _dot(P, P) + s2)
+        pts = [P + (-b - sq)[:, None] * E, P + (-b + sq)[:, None] * E]
+        if len(self.ob_C):
+            # truncation arcs against the same circle
+            C, r = self.ob_C, self.ob_r
+            dd = np.hypot(C[:, 0], C[:, 1])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ex = C / dd[:, None]
+                a = (s2 - r * r + dd * dd) / (2.0 * dd)
+                hh = np.sqrt(s2 - a * a)
+            perp = np.stack([-ex[:, 1], ex[:, 0]], axis=-1)
+            pts += [a[:, None] * ex + hh[:, None] * perp, a[:, None] * ex - hh[:, None] * perp]
+        W = np.concatenate(pts)
+        W = W[np.isfinite(W).all(axis=1)]
+        dh = _wrap(np.arctan2(W[:, 0], W[:, 1]) - self.h)
         dv, dh, ok = self.settle(np.zeros_like(dh), dh)
         return self._pick(dv[ok], dh[ok], np.abs(dh[ok]), 1e-12)
 

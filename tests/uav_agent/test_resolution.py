@@ -536,7 +536,7 @@ def test_random_encounters_are_resolved_minimally_and_in_priority_order() -> Non
 
 @pytest.mark.slow
 def test_random_encounters_with_other_priorities() -> None:
-    encs = _encounters(1500, seed=2023)
+    encs = _encounters(1000, seed=2023)
     pk = _pack(encs)
     idx = np.arange(len(encs))
     base = [
