@@ -2,19 +2,29 @@
 
 The path of one frame (DO-260B §2.2.3.2; CPR per Annex A.1.7)::
 
-    bytes -> length 14? -> pyModeS decode -> CRC valid? -> DF17? -> own address?
+    bytes -> length 14? -> DF17? -> CRC valid? -> pyModeS decode -> own address?
           -> typecode 1-4   identification -> IdentificationReport
           -> typecode 9-18  airborne position, CPR:
-                 local decode against this aircraft's last accepted fix (< 30 s old)
+                 local decode against this aircraft's newest fix (< 30 s old)
                  else global decode of an even/odd pair received within 10 s
-                 -> speed check against the last accepted fix -> PositionReport
-          -> typecode 19    airborne velocity, ground speed subtypes 1-2 -> VelocityReport
+                 -> plausibility (speed, climb, dead reckoning, replay, second
+                    transmitter, ghost; `uav_agent.plausibility`) -> PositionReport
+          -> typecode 19    airborne velocity, ground speed subtypes 1-2
+                 -> plausibility (speed, climb, acceleration, turn, agreement
+                    with the position history) -> VelocityReport
           -> anything else  rejected ("typecode")
 
 Every frame ends in exactly one counter: `decoded[<kind>]`, `pending` (a
 valid position frame still waiting for its CPR partner), or
-`rejected[<reason>]`. No exception leaves `Receiver.receive`: a frame that
-makes the decoder raise is counted as `rejected["decode_error"]`.
+`rejected[<reason>]` (`REJECT_REASONS`). No exception leaves
+`Receiver.receive`: a frame that makes the decoder raise is counted as
+`rejected["decode_error"]`. The DF and CRC are checked on the bytes before
+pyModeS sees them (same order and meaning as pyModeS's own fields), so
+garbage costs a table CRC, not a decode.
+
+The receiver also bounds its memory: an aircraft not heard for
+`state_timeout_s` is forgotten, and at most `max_aircraft` are remembered (the
+stalest go first), so a flood of random addresses cannot grow it.
 
 Units: ADS-B's ft, kt and ft/min stop here; reports are SI in the scenario's
 local frame (x east, y north in the origin's tangent plane; altitude in metres).
@@ -25,19 +35,35 @@ from __future__ import annotations
 import logging
 import math
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import pyModeS
 from pyModeS.position._cpr import airborne_position_pair, airborne_position_with_ref
 
+from broadcaster.crc import crc24
 from broadcaster.geo import GeoOrigin, geodetic_to_plane
+from uav_agent.plausibility import (
+    REASONS as PLAUSIBILITY_REASONS,
+)
+from uav_agent.plausibility import (
+    Fix,
+    OwnShip,
+    PlausibilityConfig,
+    TrafficPlausibility,
+    Velocity,
+)
 
 __all__ = [
+    "REJECT_REASONS",
     "IdentificationReport",
+    "OwnShip",
+    "PlausibilityConfig",
     "PositionReport",
     "Receiver",
+    "ReceptionStats",
     "Report",
     "VelocityReport",
+    "velocity_components_kt",
 ]
 
 log = logging.getLogger(__name__)
@@ -56,10 +82,9 @@ REJECT_REASONS = (
     "decode_error",
     "no_altitude",
     "cpr_zone",
-    "implausible_speed",
-    "implausible_climb",
     "velocity_subtype",
     "out_of_order",
+    *PLAUSIBILITY_REASONS,  # implausible_speed, implausible_climb, ... (uav_agent.plausibility)
 )
 
 
@@ -136,8 +161,8 @@ class _CprFrame:
 class _Aircraft:
     even: _CprFrame | None = None
     odd: _CprFrame | None = None
-    last_fix: PositionReport | None = None
     last_t_s: float = -math.inf
+    heard_t_s: float = -math.inf
     callsign: str | None = None
 
 
@@ -168,10 +193,14 @@ class Receiver:
     pair_window_s: the longest gap between an even and an odd frame that a
         global CPR decode accepts (DO-260B: 10 s).
     local_window_s: the oldest fix a local CPR decode may use as reference.
-    max_speed_mps: a fix implying a faster ground speed from the aircraft's
-        last accepted fix is rejected. 600 m/s is beyond any UAV and any
-        civil aircraft, yet far below the speed implied by a CPR zone error.
-    max_climb_mps: same for altitude change (30,000 ft/min ~ 152 m/s).
+    max_speed_mps, max_climb_mps: override the plausibility limits (600 m/s,
+        beyond any UAV and any civil aircraft, yet far below the speed implied
+        by a CPR zone error; 30,000 ft/min ~ 152 m/s).
+    plausibility: the limits and tolerances of `uav_agent.plausibility`.
+    state_timeout_s, max_aircraft: the memory bound (see the module docstring).
+
+    The ghost test needs to know where the own ship is: call `set_own_ship`
+    once per tick (AgentCore does); without it that one test is off.
     """
 
     def __init__(
@@ -181,25 +210,48 @@ class Receiver:
         own_icao: int | None = None,
         pair_window_s: float = 10.0,
         local_window_s: float = 30.0,
-        max_speed_mps: float = 600.0,
-        max_climb_mps: float = 152.4,
+        max_speed_mps: float | None = None,
+        max_climb_mps: float | None = None,
+        plausibility: PlausibilityConfig | None = None,
+        state_timeout_s: float = 120.0,
+        max_aircraft: int = 4096,
     ) -> None:
+        config = plausibility if plausibility is not None else PlausibilityConfig()
+        if max_speed_mps is not None:
+            config = replace(config, max_speed_mps=max_speed_mps)
+        if max_climb_mps is not None:
+            config = replace(config, max_climb_mps=max_climb_mps)
         self.origin = origin
         self.own_icao = own_icao
         self.pair_window_s = pair_window_s
         self.local_window_s = local_window_s
-        self.max_speed_mps = max_speed_mps
-        self.max_climb_mps = max_climb_mps
+        self.state_timeout_s = state_timeout_s
+        self.max_aircraft = max_aircraft
+        self.plausibility = TrafficPlausibility(config)
         self.stats = ReceptionStats()
         self._aircraft: dict[int, _Aircraft] = {}
+        self._next_sweep_s = -math.inf
+
+    @property
+    def max_speed_mps(self) -> float:
+        return self.plausibility.config.max_speed_mps
+
+    @property
+    def max_climb_mps(self) -> float:
+        return self.plausibility.config.max_climb_mps
+
+    def set_own_ship(self, own: OwnShip) -> None:
+        """Where the receiving aircraft is now, and its protected zone."""
+        self.plausibility.set_own_ship(own)
 
     def callsign(self, icao: int) -> str | None:
         aircraft = self._aircraft.get(icao)
         return aircraft.callsign if aircraft else None
 
     def forget(self, icao: int) -> None:
-        """Drop all state about an aircraft (its track timed out)."""
+        """Drop all state about an aircraft (its track timed out); a suspicion stays."""
         self._aircraft.pop(icao, None)
+        self.plausibility.forget(icao)
 
     def receive(self, frame: bytes, t_s: float) -> Report | None:
         """Decode one frame heard at simulated time t_s; None if it gives no report."""
@@ -207,19 +259,26 @@ class Receiver:
         try:
             report, reason = self._receive(frame, t_s)
         except Exception:  # a bad frame must never stop the agent
-            log.debug("decoder raised on %s", frame.hex(), exc_info=True)
+            log.debug("decoder raised on %r", frame, exc_info=True)
             report, reason = None, "decode_error"
         if reason == "pending":
             self.stats.pending += 1
         elif reason:
             self.stats.rejected[reason] += 1
-            log.debug("rejected %s: %s", frame.hex().upper(), reason)
+            if log.isEnabledFor(logging.DEBUG):
+                log.debug("rejected %s: %s", bytes(frame).hex().upper(), reason)
         return report
 
     def _receive(self, frame: bytes, t_s: float) -> tuple[Report | None, str]:
         if not isinstance(frame, bytes | bytearray) or len(frame) != 14:
             return None, "length"
-        msg = pyModeS.decode(frame.hex())
+        if frame[0] >> 3 != 17:
+            return None, "df"
+        if crc24(frame[:11]) != int.from_bytes(frame[11:], "big"):
+            return None, "crc"
+        if not math.isfinite(t_s):
+            return None, "out_of_order"
+        msg = pyModeS.decode(bytes(frame).hex())
         if msg.get("df") != 17:
             return None, "df"
         if msg.get("crc_valid") is not True:
@@ -227,10 +286,17 @@ class Receiver:
         icao = int(msg["icao"], 16)
         if icao == self.own_icao:
             return None, "own_address"
-        typecode = msg.get("typecode")
-        aircraft = self._aircraft.setdefault(icao, _Aircraft())
+        if t_s >= self._next_sweep_s or len(self._aircraft) >= self.max_aircraft:
+            self._sweep(t_s)
+        aircraft = self._aircraft.get(icao)
+        if aircraft is None:
+            aircraft = self._aircraft[icao] = _Aircraft()
+            self.plausibility.forget(icao)  # evicted earlier: start afresh
         if t_s < aircraft.last_t_s:
             return None, "out_of_order"
+        aircraft.heard_t_s = t_s
+        self.plausibility.heard(icao, t_s)
+        typecode = msg.get("typecode")
         if typecode is not None and 1 <= typecode <= 4:
             callsign = str(msg["callsign"]).strip("_ ")
             aircraft.callsign = callsign
@@ -242,6 +308,21 @@ class Receiver:
         if typecode == 19:
             return self._velocity(icao, aircraft, msg, t_s)
         return None, "typecode"
+
+    def _sweep(self, t_s: float) -> None:
+        """Forget aircraft not heard for state_timeout_s; keep at most max_aircraft."""
+        self._next_sweep_s = t_s + 10.0
+        old = [i for i, a in self._aircraft.items() if t_s - a.heard_t_s > self.state_timeout_s]
+        excess = len(self._aircraft) - len(old) - (self.max_aircraft * 3) // 4
+        if excess > 0:
+            by_age = sorted(
+                (i for i, a in self._aircraft.items() if t_s - a.heard_t_s <= self.state_timeout_s),
+                key=lambda i: self._aircraft[i].heard_t_s,
+            )
+            old += by_age[:excess]
+        for icao in old:
+            self.forget(icao)
+        self.plausibility.prune(t_s, 4 * self.max_aircraft)
 
     def _velocity(
         self, icao: int, aircraft: _Aircraft, msg: dict[str, object], t_s: float
@@ -256,9 +337,15 @@ class Receiver:
             step_kt=1 if subtype == 1 else 4,
         )
         vz_mps = float(vrate) * FPM_TO_MPS if vrate is not None else 0.0  # type: ignore[arg-type]
+        report = VelocityReport(icao, t_s, east_kt * KT_TO_MPS, north_kt * KT_TO_MPS, vz_mps)
+        reason = self.plausibility.velocity(
+            icao, Velocity(t_s, report.vx_mps, report.vy_mps, report.vz_mps)
+        )
+        if reason:
+            return None, reason
         aircraft.last_t_s = t_s
         self.stats.decoded["velocity"] += 1
-        return VelocityReport(icao, t_s, east_kt * KT_TO_MPS, north_kt * KT_TO_MPS, vz_mps), ""
+        return report, ""
 
     def _position(
         self, icao: int, aircraft: _Aircraft, msg: dict[str, object], t_s: float
@@ -278,11 +365,11 @@ class Receiver:
         else:
             aircraft.even = cpr
 
-        last = aircraft.last_fix
+        ref = self.plausibility.reference(icao, t_s, self.local_window_s)
         latlon: tuple[float, float] | None
-        if last is not None and t_s - last.t_s <= self.local_window_s:
+        if ref is not None:
             latlon = airborne_position_with_ref(
-                int(odd), cpr.lat_cpr, cpr.lon_cpr, last.lat_deg, last.lon_deg
+                int(odd), cpr.lat_cpr, cpr.lon_cpr, ref.lat_deg, ref.lon_deg
             )
             decoded_by = "local"
         else:
@@ -299,21 +386,17 @@ class Receiver:
                 even_is_newer=not odd,
             )
             decoded_by = "global"
-            if latlon is None:
-                return None, "cpr_zone"
+        if latlon is None or not (math.isfinite(latlon[0]) and math.isfinite(latlon[1])):
+            return None, "cpr_zone"
         lat_deg, lon_deg = latlon
+        if not -90.0 <= lat_deg <= 90.0:
+            return None, "cpr_zone"
         x_m, y_m = geodetic_to_plane(lat_deg, lon_deg, self.origin)
-        report = PositionReport(icao, t_s, x_m, y_m, cpr.alt_m, lat_deg, lon_deg, decoded_by)
-        if last is not None:
-            dt_s = max(t_s - last.t_s, 0.1)  # one frame period: allow quantisation jitter
-            if math.hypot(x_m - last.x_m, y_m - last.y_m) > self.max_speed_mps * dt_s + 50.0:
-                if decoded_by == "local":
-                    # The reference may be what is wrong: fall back to a global decode next time.
-                    aircraft.last_fix = None
-                return None, "implausible_speed"
-            if abs(cpr.alt_m - last.alt_m) > self.max_climb_mps * dt_s + 30.0:
-                return None, "implausible_climb"
-        aircraft.last_fix = report
+        if not (math.isfinite(x_m) and math.isfinite(y_m)):
+            return None, "cpr_zone"
+        reason = self.plausibility.position(icao, Fix(t_s, x_m, y_m, cpr.alt_m, lat_deg, lon_deg))
+        if reason:
+            return None, reason
         aircraft.last_t_s = t_s
         self.stats.decoded["position"] += 1
-        return report, ""
+        return PositionReport(icao, t_s, x_m, y_m, cpr.alt_m, lat_deg, lon_deg, decoded_by), ""

@@ -1,0 +1,704 @@
+"""Kinematic plausibility of ADS-B reports: could one real aircraft have sent these?
+
+ADS-B is unauthenticated: anyone can transmit a DF17 frame with any address and
+any position. A receiver with no other surveillance cannot prove a report
+true, but it can refuse what no aircraft could do, and refuse to let a second
+voice take over an address that already has a consistent history. The checks
+here are pure (no I/O, no clock: every report carries its time) and run on
+decoded reports in the local ENU frame, in SI units.
+
+Checks on one report against the aircraft's own history (the reason each one
+is counted under, in `uav_agent.reception.Receiver.stats.rejected`):
+
+    position fix  vs the last accepted fix
+                    faster than max_speed_mps .................. implausible_speed
+                    climbing faster than max_climb_mps ......... implausible_climb
+                  vs its dead-reckoned path (the last accepted fix, and the
+                  oldest one of the last dead_reckoning_window_s, moved along
+                  the accepted velocity reports) ............... position_jump
+                  equal to a fix this aircraft reported at least
+                  replay_min_age_s ago (a recording re-sent) ... replayed
+                  on a second, self-consistent stream of fixes
+                  interleaved with the first (two transmitters
+                  with one address) ............................ duplicate_address
+    velocity      ground speed > max_speed_mps ................. implausible_speed
+                  |vertical rate| > max_climb_mps .............. implausible_climb
+                  speed changed faster than max_accel_mps2 ..... implausible_accel
+                  track changed with a lateral acceleration
+                  above max_lateral_accel_mps2 ................. implausible_turn
+                  vs the velocity fitted to the last
+                  anchor_window_s of accepted fixes ............ velocity_mismatch
+
+Identity policy (what makes the checks more than a speed limit):
+
+- The first consistent stream of fixes of an address is its *primary*
+  stream. A fix that fits it is accepted; a fix that does not is never
+  allowed to drag it: it goes to a *candidate* stream and is rejected.
+- Any position violation against an established primary (two or more fixes),
+  and any impossible velocity report, makes the address *suspect* for
+  hold_down_s (60 s) after the last violation. While suspect, a candidate
+  stream is never promoted, and once the primary has been silent for stale_s
+  no report of the address is accepted at all: a track that went physically
+  impossible coasts out and is dropped, it is not re-aimed. After the
+  hold-down the address is re-acquired as a new aircraft, from a candidate of
+  confirm_fixes mutually consistent fixes.
+- A primary of a single fix is not established: if a consistent candidate
+  forms while it gets no second fix, the single fix was the fluke (a bad
+  global CPR decode) and the candidate replaces it, without suspicion.
+- Ghosts: an aircraft first heard after the receiver's warm-up (warmup_s from
+  the first own-ship position; before that every aircraft is "new") whose
+  first fix is already inside the own ship's protected zone (the guidance
+  radius and vertical separation) did not fly there: nobody heard it come.
+  It is rejected as `ghost`, and suspect; every fix inside the zone extends
+  the hold-down, and every frame of a ghost is rejected as `ghost` while it
+  lasts. A re-acquisition inside the zone is a ghost too.
+- Before its first fix an address's velocity reports are only hints (the
+  tracker starts the track with the newest one): they pass, and the first fix
+  is refused, and the address made suspect, if that hint is impossible.
+- Velocity reports of a live primary are checked; only an impossible one
+  (speed, climb) makes the address suspect: a spoofer sending velocities
+  must not silence a real aircraft. The fitted position history decides: a
+  velocity that agrees with it is accepted even if it jumps from the last
+  accepted one (that one was wrong). Without enough history for a fit, a
+  jumpy velocity is accepted after velocity_reinit_rejections in a row,
+  unless the address is suspect.
+
+What is out of reach without independent surveillance (multilateration,
+active interrogation): a transmitter that flies a consistent, physically
+possible track from the start. Such a ghost is an aircraft as far as ADS-B
+can tell, and is avoided. The first primary also wins by seniority: if a
+spoofer is heard before the real aircraft, the real one is the "duplicate".
+
+Tolerances are sized for the simulator's channel: CPR quantisation (~5 m),
+velocity in whole knots (0.5 m/s per axis), navigation noise up to ~30 m
+1-sigma per axis (tracking_5_1 uses 25 m), and arrival-time stamping.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+__all__ = [
+    "REASONS",
+    "FittedVelocity",
+    "Fix",
+    "OwnShip",
+    "PlausibilityConfig",
+    "TrafficPlausibility",
+    "Velocity",
+    "dead_reckoned",
+    "fit_velocity",
+    "fix_step_violation",
+    "inside_zone",
+    "is_replay",
+    "velocity_change_violation",
+    "velocity_limit_violation",
+    "velocity_mismatch",
+]
+
+REASONS = (
+    "implausible_speed",
+    "implausible_climb",
+    "implausible_accel",
+    "implausible_turn",
+    "position_jump",
+    "velocity_mismatch",
+    "replayed",
+    "duplicate_address",
+    "ghost",
+    "suspect",
+)
+"""Every rejection reason of this module (counter keys of the receiver)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Fix:
+    """A decoded position: local ENU metres at t_s; lat/lon kept as a CPR reference."""
+
+    t_s: float
+    x_m: float
+    y_m: float
+    alt_m: float
+    lat_deg: float = 0.0
+    lon_deg: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class Velocity:
+    """A decoded velocity report at t_s: east, north, up in m/s."""
+
+    t_s: float
+    vx_mps: float
+    vy_mps: float
+    vz_mps: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class OwnShip:
+    """Where the receiving aircraft is, and its protected zone (for the ghost test)."""
+
+    t_s: float
+    x_m: float
+    y_m: float
+    alt_m: float
+    zone_radius_m: float
+    zone_vertical_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class FittedVelocity:
+    """Least-squares constant-velocity fit to a few fixes.
+
+    vx_mps, vy_mps: the slope; t_mean_s: the time it belongs to (the mean fix
+    time); sigma_mps: its standard error per axis, from the fit residuals.
+    """
+
+    vx_mps: float
+    vy_mps: float
+    t_mean_s: float
+    sigma_mps: float
+
+
+@dataclass(frozen=True)
+class PlausibilityConfig:
+    """Limits and tolerances of the checks (see the module docstring).
+
+    enabled: False accepts every decoded report (for comparisons: then only the
+        tracker's gate stands between the air and the guidance).
+    max_speed_mps: no aircraft in this airspace is faster (600 m/s: beyond any
+        UAV and civil aircraft, far below a CPR zone error).
+    max_climb_mps: 30,000 ft/min.
+    speed_allowance_m, climb_allowance_m: added to the speed and climb limits
+        for quantisation and noise of the two fixes.
+    max_accel_mps2: along-track speed change, 2.5 g.
+    max_lateral_accel_mps2: turn (centripetal) acceleration, 3 g: 34 deg/s at
+        50 m/s, 8.9 deg/s at 194 m/s.
+    manoeuvre_accel_mps2: what a real aircraft sustains for seconds (a UAV:
+        3 deg/s at 60 m/s plus 2 m/s^2 is 3.7); allowance of the velocity fit.
+    velocity_tolerance_mps: quantisation of two velocity reports (1 kt per
+        axis; 4 kt supersonic) and timing.
+    position_tolerance_m: dead-reckoning tolerance: two fixes with 30 m of
+        noise per axis each are more than 200 m apart once in ~10^5.
+    dead_reckoning_window_s: the long dead-reckoning baseline.
+    velocity_memory_s: an older velocity report is not compared with a new one.
+    anchor_window_s, anchor_min_fixes, anchor_min_span_s, anchor_max_age_s:
+        the position history a velocity report is compared with.
+    anchor_sigmas: the fit's standard errors allowed on top.
+    history_s: how long fixes are kept for the replay test.
+    replay_min_age_s, replay_tolerance_m: a replayed fix repeats one at least
+        this old, to within this distance (a re-sent frame decodes to exactly
+        the same position).
+    stale_s: a primary stream silent this long no longer anchors a suspect address.
+    hold_down_s: how long an address stays suspect after its last violation.
+    confirm_fixes: consistent fixes needed to re-acquire a suspect address.
+    warmup_s: the time, from the first own-ship position, during which every
+        aircraft heard is simply "new" (the receiver has just switched on).
+    velocity_reinit_rejections: jumpy velocities in a row that are accepted
+        without a position history.
+    hint_age_s: a velocity report this recent starts the track with the first
+        fix (the tracker's velocity hint): the first fix checks it.
+    """
+
+    enabled: bool = True
+    max_speed_mps: float = 600.0
+    max_climb_mps: float = 152.4
+    speed_allowance_m: float = 50.0
+    climb_allowance_m: float = 30.0
+    max_accel_mps2: float = 25.0
+    max_lateral_accel_mps2: float = 30.0
+    manoeuvre_accel_mps2: float = 5.0
+    velocity_tolerance_mps: float = 3.0
+    position_tolerance_m: float = 200.0
+    dead_reckoning_window_s: float = 8.0
+    velocity_memory_s: float = 5.0
+    anchor_window_s: float = 6.0
+    anchor_min_fixes: int = 4
+    anchor_min_span_s: float = 1.5
+    anchor_max_age_s: float = 3.0
+    anchor_sigmas: float = 4.0
+    history_s: float = 300.0
+    replay_min_age_s: float = 3.0
+    replay_tolerance_m: float = 15.0
+    stale_s: float = 5.0
+    hold_down_s: float = 60.0
+    confirm_fixes: int = 3
+    warmup_s: float = 10.0
+    velocity_reinit_rejections: int = 3
+    hint_age_s: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name, value in vars(self).items():
+            if name == "enabled":
+                continue
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name}: {value!r} must be a finite number >= 0")
+        for name in ("anchor_min_fixes", "confirm_fixes", "velocity_reinit_rejections"):
+            if getattr(self, name) < 1 or int(getattr(self, name)) != getattr(self, name):
+                raise ValueError(f"{name}: {getattr(self, name)!r} must be an integer >= 1")
+        if self.anchor_min_fixes < 3:
+            raise ValueError(f"anchor_min_fixes: {self.anchor_min_fixes!r} must be >= 3")
+
+    @property
+    def max_total_accel_mps2(self) -> float:
+        return math.hypot(self.max_accel_mps2, self.max_lateral_accel_mps2)
+
+
+# ----------------------------------------------------------------------------- pure checks
+
+
+def fix_step_violation(prev: Fix, new: Fix, config: PlausibilityConfig) -> str:
+    """ "" or the reason why `new` cannot follow `prev` (speed, then climb)."""
+    dt_s = max(new.t_s - prev.t_s, 0.1)  # one frame period: allow quantisation jitter
+    if math.hypot(new.x_m - prev.x_m, new.y_m - prev.y_m) > (
+        config.max_speed_mps * dt_s + config.speed_allowance_m
+    ):
+        return "implausible_speed"
+    if abs(new.alt_m - prev.alt_m) > config.max_climb_mps * dt_s + config.climb_allowance_m:
+        return "implausible_climb"
+    return ""
+
+
+def velocity_limit_violation(v: Velocity, config: PlausibilityConfig) -> str:
+    """ "" or the reason why no aircraft here flies at `v`."""
+    if math.hypot(v.vx_mps, v.vy_mps) > config.max_speed_mps:
+        return "implausible_speed"
+    if abs(v.vz_mps) > config.max_climb_mps:
+        return "implausible_climb"
+    return ""
+
+
+def velocity_change_violation(prev: Velocity, new: Velocity, config: PlausibilityConfig) -> str:
+    """ "" or the reason why `new` cannot follow `prev`: its speed changed faster
+    than max_accel_mps2 ("implausible_accel") or its direction with a lateral
+    acceleration above max_lateral_accel_mps2 ("implausible_turn")."""
+    dt_s = max(new.t_s - prev.t_s, 0.0)
+    tol = config.velocity_tolerance_mps
+    dvx, dvy = new.vx_mps - prev.vx_mps, new.vy_mps - prev.vy_mps
+    speed = math.hypot(prev.vx_mps, prev.vy_mps)
+    if speed < 5.0:  # no direction to turn from: any change is an acceleration
+        if math.hypot(dvx, dvy) > config.max_total_accel_mps2 * dt_s + tol:
+            return "implausible_accel"
+        return ""
+    ux, uy = prev.vx_mps / speed, prev.vy_mps / speed
+    along = dvx * ux + dvy * uy
+    across = abs(dvx * uy - dvy * ux)
+    if across > config.max_lateral_accel_mps2 * dt_s + tol:
+        return "implausible_turn"
+    if abs(along) > config.max_accel_mps2 * dt_s + tol:
+        return "implausible_accel"
+    return ""
+
+
+def fit_velocity(fixes: Iterable[Fix]) -> FittedVelocity | None:
+    """Least-squares velocity of the fixes (at least 3, at distinct times); None if degenerate."""
+    pts = list(fixes)
+    n = len(pts)
+    if n < 3:
+        return None
+    t_mean = sum(f.t_s for f in pts) / n
+    x_mean = sum(f.x_m for f in pts) / n
+    y_mean = sum(f.y_m for f in pts) / n
+    stt = sxt = syt = 0.0
+    for f in pts:
+        dt = f.t_s - t_mean
+        stt += dt * dt
+        sxt += dt * (f.x_m - x_mean)
+        syt += dt * (f.y_m - y_mean)
+    if stt <= 1e-9:
+        return None
+    vx, vy = sxt / stt, syt / stt
+    ss = 0.0
+    for f in pts:
+        dt = f.t_s - t_mean
+        rx = f.x_m - x_mean - vx * dt
+        ry = f.y_m - y_mean - vy * dt
+        ss += rx * rx + ry * ry
+    sigma_pos = math.sqrt(ss / (2 * (n - 2))) if n > 2 else 0.0
+    return FittedVelocity(vx, vy, t_mean, sigma_pos / math.sqrt(stt))
+
+
+def velocity_mismatch(fit: FittedVelocity, v: Velocity, config: PlausibilityConfig) -> bool:
+    """True if the reported velocity `v` disagrees with the velocity fitted to the
+    positions. Allowed: quantisation, the fit's own error, and what a
+    manoeuvring aircraft changes between the fit's mean time and `v`."""
+    tol = (
+        config.velocity_tolerance_mps
+        + config.manoeuvre_accel_mps2 * abs(v.t_s - fit.t_mean_s)
+        + config.anchor_sigmas * fit.sigma_mps
+    )
+    return math.hypot(v.vx_mps - fit.vx_mps, v.vy_mps - fit.vy_mps) > tol
+
+
+def _stray_s2(t_report_s: float, a_s: float, b_s: float) -> float:
+    """The integral of |tau - t_report_s| over [a_s, b_s]: how far, per m/s^2 of
+    acceleration, a path strays from one velocity report held over that interval."""
+    if t_report_s <= a_s:
+        return ((b_s - t_report_s) ** 2 - (a_s - t_report_s) ** 2) / 2.0
+    if t_report_s >= b_s:
+        return ((t_report_s - a_s) ** 2 - (t_report_s - b_s) ** 2) / 2.0
+    return ((t_report_s - a_s) ** 2 + (b_s - t_report_s) ** 2) / 2.0
+
+
+def dead_reckoned(
+    start: Fix, velocities: Iterable[Velocity], t_s: float
+) -> tuple[float, float, float] | None:
+    """(x_m, y_m, stray_s2): `start` moved to t_s along the velocity reports.
+
+    Each report holds until the next one; the one in force at start.t_s (or
+    the first one, if all are newer) holds from the start. An aircraft whose
+    acceleration stays below a strays at most a * stray_s2 metres from that
+    path. None without any report.
+    """
+    vs = list(velocities)
+    if not vs:
+        return None
+    if t_s <= start.t_s:
+        return start.x_m, start.y_m, 0.0
+    i = 0
+    while i + 1 < len(vs) and vs[i + 1].t_s <= start.t_s:
+        i += 1
+    x, y, t = start.x_m, start.y_m, start.t_s
+    stray_s2 = 0.0
+    current = vs[i]
+    for nxt in vs[i + 1 :]:
+        if nxt.t_s >= t_s:
+            break
+        x += current.vx_mps * (nxt.t_s - t)
+        y += current.vy_mps * (nxt.t_s - t)
+        stray_s2 += _stray_s2(current.t_s, t, nxt.t_s)
+        t, current = nxt.t_s, nxt
+    x += current.vx_mps * (t_s - t)
+    y += current.vy_mps * (t_s - t)
+    stray_s2 += _stray_s2(current.t_s, t, t_s)
+    return x, y, stray_s2
+
+
+def is_replay(history: Iterable[Fix], fix: Fix, config: PlausibilityConfig) -> bool:
+    """True if `fix` repeats a fix of `history` at least replay_min_age_s old."""
+    tol = config.replay_tolerance_m
+    latest = fix.t_s - config.replay_min_age_s
+    earliest = fix.t_s - config.history_s
+    for old in history:
+        if (
+            earliest <= old.t_s <= latest
+            and abs(old.x_m - fix.x_m) <= tol
+            and abs(old.y_m - fix.y_m) <= tol
+            and abs(old.alt_m - fix.alt_m) <= 2.0 * tol
+        ):
+            return True
+    return False
+
+
+def inside_zone(own: OwnShip, fix: Fix) -> bool:
+    """True if `fix` lies inside the own ship's protected zone (cylinder)."""
+    return (
+        math.hypot(fix.x_m - own.x_m, fix.y_m - own.y_m) < own.zone_radius_m
+        and abs(fix.alt_m - own.alt_m) < own.zone_vertical_m
+    )
+
+
+# ----------------------------------------------------------------------------- the policy
+
+
+@dataclass
+class _Stream:
+    """Fixes believed to come from one transmitter, oldest first."""
+
+    fixes: deque[Fix]
+    start_t_s: float
+    count: int = 1
+
+    @classmethod
+    def start(cls, fix: Fix, maxlen: int) -> _Stream:
+        return cls(deque([fix], maxlen=maxlen), fix.t_s)
+
+    @property
+    def last(self) -> Fix:
+        return self.fixes[-1]
+
+    def add(self, fix: Fix) -> None:
+        self.fixes.append(fix)
+        self.count += 1
+
+    def recent(self, since_s: float) -> list[Fix]:
+        out: list[Fix] = []
+        for f in reversed(self.fixes):
+            if f.t_s < since_s:
+                break
+            out.append(f)
+        out.reverse()
+        return out
+
+
+@dataclass
+class _State:
+    first_heard_s: float
+    primary: _Stream | None = None
+    candidate: _Stream | None = None
+    velocities: deque[Velocity] = field(default_factory=lambda: deque(maxlen=48))
+    velocity_rejections: int = 0
+
+
+@dataclass
+class _Suspicion:
+    until_s: float
+    ghost: bool = False
+
+
+class TrafficPlausibility:
+    """Per-address plausibility state; `position` and `velocity` return "" or a reason.
+
+    A rejected report changes no accepted state (it may start or extend a
+    candidate stream and the suspicion of its address). Suspicion survives
+    `forget`, so that a track dropped for being impossible is not re-created
+    from the same impossible stream a moment later.
+    """
+
+    def __init__(self, config: PlausibilityConfig | None = None) -> None:
+        self.config = config if config is not None else PlausibilityConfig()
+        self._states: dict[int, _State] = {}
+        self._suspicions: dict[int, _Suspicion] = {}
+        self._own: OwnShip | None = None
+        self._warmup_end_s = math.inf
+        c = self.config
+        self._history_len = max(16, math.ceil(c.history_s * 2.5))  # 2 Hz and margin
+
+    # ------------------------------------------------------------------ inputs
+    def set_own_ship(self, own: OwnShip) -> None:
+        if self._own is None:
+            self._warmup_end_s = own.t_s + self.config.warmup_s
+        self._own = own
+
+    def heard(self, icao: int, t_s: float) -> None:
+        """Any valid frame of this address was heard (starts its 'first heard' clock)."""
+        if icao not in self._states:
+            self._states[icao] = _State(first_heard_s=t_s)
+
+    def forget(self, icao: int) -> None:
+        """Drop the address's streams (its track is gone); its suspicion stays."""
+        self._states.pop(icao, None)
+
+    def prune(self, before_s: float, max_suspicions: int) -> None:
+        """Drop suspicions that ended before `before_s`, then the soonest-ending
+        ones beyond `max_suspicions` (a flood of addresses must not grow memory)."""
+        for icao in [i for i, s in self._suspicions.items() if s.until_s < before_s]:
+            del self._suspicions[icao]
+        excess = len(self._suspicions) - max_suspicions
+        if excess > 0:
+            ending = sorted(self._suspicions.items(), key=lambda item: item[1].until_s)
+            for icao, _ in ending[:excess]:
+                del self._suspicions[icao]
+
+    def suspect(self, icao: int, t_s: float) -> bool:
+        s = self._suspicions.get(icao)
+        return s is not None and t_s < s.until_s
+
+    def reference(self, icao: int, t_s: float, max_age_s: float) -> Fix | None:
+        """The newest fix to decode this address's CPR against locally (primary first)."""
+        st = self._states.get(icao)
+        if st is None:
+            return None
+        for stream in (st.primary, st.candidate):
+            if stream is not None and 0.0 <= t_s - stream.last.t_s <= max_age_s:
+                return stream.last
+        return None
+
+    # ------------------------------------------------------------------ positions
+    def position(self, icao: int, fix: Fix) -> str:
+        st = self._states.get(icao)
+        if st is None:
+            st = self._states[icao] = _State(first_heard_s=fix.t_s)
+        if not self.config.enabled:
+            if st.primary is None:
+                st.primary = _Stream.start(fix, self._history_len)
+            else:
+                st.primary.add(fix)
+            return ""
+        suspicion = self._suspicions.get(icao)
+        active = suspicion is not None and fix.t_s < suspicion.until_s
+        primary = st.primary
+        if primary is None:
+            return self._acquire(icao, st, fix, suspicion, active)
+
+        c = self.config
+        last = primary.last
+        violation = fix_step_violation(last, fix, c) or self._dead_reckoning(st, primary, fix)
+        stale = fix.t_s - last.t_s > c.stale_s
+        if not violation and not (stale and active):
+            primary.add(fix)
+            return ""
+
+        if is_replay(primary.fixes, fix, c):
+            self._mark(icao, fix.t_s)
+            return "replayed"
+        joined, candidate_violation = self._feed_candidate(st, fix)
+        candidate = st.candidate
+        assert candidate is not None
+        if primary.count == 1 and candidate.count >= 2 and last.t_s < candidate.start_t_s:
+            # The single fix was the fluke (a bad global decode), not the stream.
+            st.primary, st.candidate = candidate, None
+            return ""
+        interleaved = last.t_s > candidate.start_t_s
+        reason = "duplicate_address" if joined and interleaved else violation or "suspect"
+        if reason != "suspect" and (primary.count >= 2 or candidate_violation):
+            self._mark(icao, fix.t_s)
+            active = True
+        if stale and not active and candidate.count >= c.confirm_fixes:
+            return self._promote(icao, st, fix)
+        return reason
+
+    def _acquire(
+        self, icao: int, st: _State, fix: Fix, suspicion: _Suspicion | None, active: bool
+    ) -> str:
+        """A fix of an address without a primary stream."""
+        c = self.config
+        own = self._own
+        if (
+            own is not None
+            and fix.t_s >= self._warmup_end_s
+            and (st.first_heard_s >= self._warmup_end_s or suspicion is not None)
+            and inside_zone(own, fix)
+        ):
+            self._feed_candidate(st, fix)
+            self._mark(icao, fix.t_s, ghost=True)
+            return "ghost"
+        if suspicion is None:
+            hint = st.velocities[-1] if st.velocities else None
+            if hint is not None and fix.t_s - hint.t_s <= c.hint_age_s:
+                limit = velocity_limit_violation(hint, c)
+                if limit:  # the track would start at an impossible velocity
+                    self._feed_candidate(st, fix)
+                    self._mark(icao, fix.t_s)
+                    return limit
+            st.primary = _Stream.start(fix, self._history_len)
+            return ""
+        _, violation = self._feed_candidate(st, fix)
+        if violation:
+            self._mark(icao, fix.t_s)
+            active = True
+        if active:
+            return "ghost" if suspicion.ghost else (violation or "suspect")
+        candidate = st.candidate
+        if candidate is not None and candidate.count >= c.confirm_fixes:
+            return self._promote(icao, st, fix)
+        return "suspect"
+
+    def _promote(self, icao: int, st: _State, fix: Fix) -> str:
+        """The candidate becomes the primary (re-acquisition after the hold-down)."""
+        own = self._own
+        if own is not None and fix.t_s >= self._warmup_end_s and inside_zone(own, fix):
+            self._mark(icao, fix.t_s, ghost=True)
+            return "ghost"
+        st.primary, st.candidate = st.candidate, None
+        st.velocities.clear()
+        st.velocity_rejections = 0
+        self._suspicions.pop(icao, None)
+        return ""
+
+    def _feed_candidate(self, st: _State, fix: Fix) -> tuple[bool, str]:
+        """Add `fix` to the candidate stream if it fits, else restart the candidate.
+
+        Returns (joined, violation): whether it extended the candidate, and the
+        reason it contradicts a recent candidate ("" if it does not; the
+        address then has no consistent stream at all).
+        """
+        cand = st.candidate
+        if cand is not None and fix.t_s - cand.last.t_s <= self.config.stale_s:
+            violation = fix_step_violation(cand.last, fix, self.config)
+            if not violation:
+                cand.add(fix)
+                return True, ""
+            st.candidate = _Stream.start(fix, self._history_len)
+            return False, violation
+        st.candidate = _Stream.start(fix, self._history_len)
+        return False, ""
+
+    def _dead_reckoning(self, st: _State, primary: _Stream, fix: Fix) -> str:
+        """ "position_jump" if `fix` is off the path of its own velocity reports."""
+        if not st.velocities:
+            return ""
+        c = self.config
+        starts = [primary.last]
+        window = primary.recent(fix.t_s - c.dead_reckoning_window_s)
+        if window and window[0] is not primary.last:
+            starts.append(window[0])
+        for start in starts:
+            moved = dead_reckoned(start, st.velocities, fix.t_s)
+            if moved is None:
+                return ""
+            x, y, stray_s2 = moved
+            dt_s = fix.t_s - start.t_s
+            tol = (
+                c.position_tolerance_m
+                + c.velocity_tolerance_mps * dt_s
+                + c.max_total_accel_mps2 * stray_s2
+            )
+            if math.hypot(fix.x_m - x, fix.y_m - y) > tol:
+                return "position_jump"
+        return ""
+
+    def _mark(self, icao: int, t_s: float, *, ghost: bool = False) -> None:
+        until = t_s + self.config.hold_down_s
+        s = self._suspicions.get(icao)
+        if s is None:
+            self._suspicions[icao] = _Suspicion(until, ghost)
+        else:
+            s.until_s = max(s.until_s, until)
+            s.ghost = s.ghost or ghost
+
+    # ------------------------------------------------------------------ velocities
+    def velocity(self, icao: int, v: Velocity) -> str:
+        st = self._states.get(icao)
+        if st is None:
+            st = self._states[icao] = _State(first_heard_s=v.t_s)
+        if not self.config.enabled:
+            st.velocities.append(v)
+            return ""
+        c = self.config
+        suspicion = self._suspicions.get(icao)
+        active = suspicion is not None and v.t_s < suspicion.until_s
+        primary = st.primary
+        if active and (primary is None or v.t_s - primary.last.t_s > c.stale_s):
+            assert suspicion is not None
+            return "ghost" if suspicion.ghost else "suspect"  # nothing left to anchor it
+        if primary is None:
+            # Only a hint for the track's start; the first fix checks the newest one.
+            st.velocities.append(v)
+            return ""
+        limit = velocity_limit_violation(v, c)
+        if limit:
+            self._mark(icao, v.t_s)
+            return limit
+        prev = st.velocities[-1] if st.velocities else None
+        change = ""
+        if prev is not None and v.t_s - prev.t_s <= c.velocity_memory_s:
+            change = velocity_change_violation(prev, v, c)
+        fit = self._anchor(primary, v.t_s) if primary is not None else None
+        if fit is not None:
+            if velocity_mismatch(fit, v, c):
+                st.velocity_rejections += 1
+                return change or "velocity_mismatch"
+            # The positions agree with this velocity: the one it jumped from was wrong.
+        elif change:
+            st.velocity_rejections += 1
+            if active or st.velocity_rejections < c.velocity_reinit_rejections:
+                return change
+        st.velocity_rejections = 0
+        st.velocities.append(v)
+        return ""
+
+    def _anchor(self, primary: _Stream, t_s: float) -> FittedVelocity | None:
+        c = self.config
+        last = primary.last
+        if t_s - last.t_s > c.anchor_max_age_s:
+            return None
+        window = primary.recent(last.t_s - c.anchor_window_s)
+        if len(window) < c.anchor_min_fixes or window[-1].t_s - window[0].t_s < c.anchor_min_span_s:
+            return None
+        return fit_velocity(window)
+
+    def __len__(self) -> int:
+        return len(self._states)
