@@ -27,7 +27,8 @@ separated over the look-ahead.
 
 The manoeuvre is ``w = (s + dv) * u(h + dheading)`` with ``u(h) = (sin h, cos h)``, s and h
 the current ground speed and track (clockwise from north, so a positive dheading is a right
-turn), inside the box ``|dv| <= dv_max``, ``s + dv >= 0``, ``|dheading| <= dheading_max``.
+turn), inside the box ``|dv| <= dv_max``, ``s + dv >= 0``, ``|dheading| <= dheading_max``
+(a hovering own, s = 0, takes h = 0, north, and has no heading strategy).
 
 * speed: along the current track (the ray ``sigma * u(h)``), the smallest ``|dv|``;
 * heading: on the circle ``|w| = s``, the smallest ``|dheading|``; both turn directions are
