@@ -53,6 +53,11 @@ def add_zenoh_args(parser: argparse.ArgumentParser, *, default_mode: str = "peer
         action="store_true",
         help="disable multicast scouting (use explicit --connect endpoints)",
     )
+    group.add_argument(
+        "--lease-s",
+        type=float,
+        help="link lease: a peer silent this long is dropped (zenoh default 10 s)",
+    )
 
 
 @dataclass(frozen=True)
@@ -138,8 +143,14 @@ def make_config(
     multicast_scouting: bool = True,
     tls: TlsFiles | None = None,
     access_control: dict[str, Any] | None = None,
+    lease_s: float | None = None,
 ) -> zenoh.Config:
+    """A zenoh.Config; `lease_s` shortens the link lease (default 10 s) so that a
+    frozen process loses its links, and so its liveliness tokens, that fast."""
     conf = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    if lease_s is not None:
+        conf.insert_json5("transport/link/tx/lease", json.dumps(int(lease_s * 1000)))
+        conf.insert_json5("transport/link/tx/keep_alive", "4")
     if tls is not None:
         conf.insert_json5(
             "transport/link/tls",
@@ -176,6 +187,7 @@ def config_from_args(args: argparse.Namespace) -> zenoh.Config:
         listen=args.listen,
         config_file=args.config,
         multicast_scouting=not args.no_multicast_scouting,
+        lease_s=args.lease_s,
     )
 
 
@@ -185,9 +197,12 @@ def zenoh_argv(
     connect: Sequence[str] = (),
     listen: Sequence[str] = (),
     multicast_scouting: bool = True,
+    lease_s: float | None = None,
 ) -> list[str]:
     """The command-line form of these options, for spawning a child process."""
     argv = ["--mode", mode]
+    if lease_s is not None:
+        argv += ["--lease-s", repr(lease_s)]
     for endpoint in connect:
         argv += ["--connect", endpoint]
     for endpoint in listen:

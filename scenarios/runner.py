@@ -52,6 +52,11 @@ EXIT_LOS = 1
 EXIT_INVALID = 2
 EXIT_FAULT = 3
 RUNNER_ID = "runner"
+# A process that stops answering (frozen by SIGSTOP, a hung machine) loses its
+# Zenoh links, and so its liveliness token, after this lease: the runner then
+# reports it "frozen" (still a process) or "died" (gone).
+LEASE_S = 1.5
+FROZEN_AFTER_S = 2.0  # after the lease: silent this long with its token gone
 
 
 @dataclass(frozen=True)
@@ -305,8 +310,12 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     faults: list[Fault] = []
     wall_start = time.monotonic()
     progress = _Progress(options.progress, scenario.duration_s)
-    child_zenoh = zenoh_argv(mode="client", connect=[endpoint], multicast_scouting=False)
-    config = make_config(mode="router", listen=[endpoint], multicast_scouting=False)
+    child_zenoh = zenoh_argv(
+        mode="client", connect=[endpoint], multicast_scouting=False, lease_s=LEASE_S
+    )
+    config = make_config(
+        mode="router", listen=[endpoint], multicast_scouting=False, lease_s=LEASE_S
+    )
     journal = open(out_dir / "journal.jsonl", "w")  # noqa: SIM115
     recorder = _Recorder(scenario_dict, keys, journal)
     try:
@@ -465,15 +474,23 @@ def _record(
     """Record until every process has sent its final record, died, or stalled."""
     stop_sent = False
 
+    # A lost liveliness token is only a suspicion: the final record of a process
+    # that ended normally may still be on its way, and a loaded machine can
+    # delay keep-alives. The verdict comes when the process has exited without
+    # its final record ("died"), or stays silent with its token gone ("frozen").
+    suspects: dict[str, tuple[float, int]] = {}
+
     def gone(pid: str) -> None:
         if pid in procs and pid not in recorder.final and pid not in recorder.gone:
-            recorder.gone.add(pid)
-            t_s = _last_t(recorder, pid, scenario)
-            faults.append(
-                Fault(t_s, pid, "died", "liveliness token lost before the end of the run")
-            )
-            session.put(keys.ctl, json.dumps({"cmd": "peer_gone", "id": pid}).encode())
-            log.warning("process %s died at t=%.1f s", pid, t_s)
+            suspects.setdefault(pid, (time.monotonic(), recorder.synced.get(pid, -1)))
+
+    def fault(pid: str, kind: str, detail: str) -> None:
+        recorder.gone.add(pid)
+        suspects.pop(pid, None)
+        t_s = _last_t(recorder, pid, scenario)
+        faults.append(Fault(t_s, pid, kind, detail))
+        session.put(keys.ctl, json.dumps({"cmd": "peer_gone", "id": pid}).encode())
+        log.warning("process %s %s at t=%.1f s", pid, kind, t_s)
 
     last_activity = time.monotonic()
     while True:
@@ -481,11 +498,22 @@ def _record(
             last_activity = time.monotonic()
         progress.update(recorder.sim_time_s, recorder.conflicts, len(recorder.los_pairs))
         for pid, p in procs.items():
-            if p.poll() is not None and pid not in recorder.final:
+            if pid in recorder.final or pid in recorder.gone:
+                suspects.pop(pid, None)
+                continue
+            if p.poll() is not None:
                 # Exited without its final record: give its last samples a moment.
-                _drain(recorder, inbox, 0.2, gone)
+                _drain(recorder, inbox, 0.3, gone)
                 if pid not in recorder.final:
-                    gone(pid)
+                    fault(pid, "died", f"exit code {p.returncode} before the end of the run")
+            elif pid in suspects:
+                since, synced = suspects[pid]
+                if recorder.synced.get(pid, -1) > synced:
+                    suspects.pop(pid)  # it is still stepping: a transient link loss
+                elif time.monotonic() - since > FROZEN_AFTER_S:
+                    fault(
+                        pid, "frozen", "liveliness lost and no progress; the process is still there"
+                    )
         if all(pid in recorder.final or pid in recorder.gone for pid in procs_ids):
             break
         if stop["requested"] and not stop_sent:

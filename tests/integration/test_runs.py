@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -252,3 +253,48 @@ def test_realtime_clock_runs_at_the_time_scale_and_resolves(tmp_path):
     assert all(a["arrived"] for a in summary["aircraft"].values())
     # ~305 simulated seconds at 20x: about 15 s of stepping, never faster than the clock
     assert summary["wall_time_s"] >= summary["sim_time_s"] / 20.0
+
+
+def test_agent_frozen_with_sigstop_is_reported_and_the_others_carry_on(tmp_path):
+    out = tmp_path / "frozen"
+    runner = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "scenarios.cli",
+            "run",
+            str(SCENARIOS / "head_on.yaml"),
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    stopped: list[int] = []
+    try:
+        journal = out / "journal.jsonl"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not stopped:
+            time.sleep(0.5)
+            if journal.exists() and '"t_s":60.' in journal.read_text():
+                stopped = _agent_pids(out, "east")
+                for pid in stopped:
+                    os.kill(pid, signal.SIGSTOP)
+        assert stopped, "the run never got going"
+        _, stderr = runner.communicate(timeout=300)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+        for pid in stopped:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+    assert runner.returncode == 3, stderr
+    faults = summary_of(out)["faults"]
+    assert [(f["id"], f["kind"]) for f in faults] == [("east", "frozen")]
+    # the lease is 1.5 s: the freeze is noticed within a few simulated seconds of it
+    assert 55.0 <= faults[0]["t_s"] <= 80.0
+    west = summary_of(out)["aircraft"]["west"]
+    assert west["arrived"]
