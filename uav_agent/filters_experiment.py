@@ -498,7 +498,7 @@ def _positive(kind: type[int] | type[float]) -> Callable[[str], float]:
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="python -m uav_agent.filters_experiment",
+        prog="uavsim filters",
         description=(
             "Re-run the paper's section 5.1 experiment honestly: a UAV starting at "
             "(-100, -200) m flies a constant-speed turn, sampled every 1 s for 60 samples "
