@@ -31,8 +31,10 @@ import argparse
 import collections
 import contextlib
 import datetime as _dt
+import errno
 import json
 import logging
+import os
 import selectors
 import signal
 import socket
@@ -93,6 +95,9 @@ class FeedSettings:
     client_sndbuf_bytes: int = 64 * 1024
     inbox_frames: int = 200_000
     flush_timeout_s: float = 1.0
+    # Outbound feeds: (format, host, port) this server connects to and sends to, e.g.
+    # ("avr", "127.0.0.1", 30001), dump1090's raw input; reconnected when lost.
+    push: tuple[tuple[str, str, int], ...] = ()
 
 
 @dataclass
@@ -105,6 +110,7 @@ class FeedStats:
     clients_accepted: int = 0
     clients_closed: int = 0
     clients_dropped_slow: int = 0
+    push_connects: int = 0
     bytes_sent: dict[str, int] = field(default_factory=lambda: dict.fromkeys(FORMATS, 0))
 
 
@@ -115,12 +121,26 @@ class _Client:
     peer: str
     out: bytearray = field(default_factory=bytearray)
     writing: bool = False
+    push: _Push | None = None
 
 
 @dataclass(frozen=True)
 class _Listener:
     sock: socket.socket
     fmt: str
+
+
+@dataclass
+class _Push:
+    """An outbound feed: dialled without blocking, redialled with backoff when lost."""
+
+    fmt: str
+    host: str
+    port: int
+    sock: socket.socket | None = None
+    connected: bool = False
+    retry_at: float = 0.0
+    backoff_s: float = 0.5
 
 
 _WAKE = object()
@@ -135,7 +155,7 @@ class FeedServer:
     """
 
     def __init__(self, settings: FeedSettings) -> None:
-        for fmt in settings.ports:
+        for fmt in [*settings.ports, *(p[0] for p in settings.push)]:
             if fmt not in FORMATS:
                 raise FeedServerError(f"formats: {fmt!r} is not one of {', '.join(FORMATS)}")
         self.settings = settings
@@ -151,7 +171,9 @@ class FeedServer:
         self._clients: dict[int, _Client] = {}
         self._client_count = 0
         self._wake_r, self._wake_w = socket.socketpair()
-        self._sbs = SbsEncoder(self.epoch_s) if "sbs" in settings.ports else None
+        self._pushes = [_Push(fmt, host, port) for fmt, host, port in settings.push]
+        served = {*settings.ports, *(p.fmt for p in self._pushes)}
+        self._sbs = SbsEncoder(self.epoch_s) if "sbs" in served else None
 
     # ------------------------------------------------------------ lifecycle
     def start(self) -> FeedServer:
@@ -238,6 +260,7 @@ class FeedServer:
             while not self._stopping:
                 for key, mask in self._selector.select(timeout=0.5):
                     self._event(key.data, mask)
+                self._dial()
                 self._drain()
             self._drain()
             self._flush_all(self.settings.flush_timeout_s)
@@ -253,6 +276,9 @@ class FeedServer:
             return
         if isinstance(data, _Listener):
             self._accept(data)
+            return
+        if isinstance(data, _Push):
+            self._dialled(data)
             return
         client: _Client = data
         if mask & selectors.EVENT_READ and not self._read(client):
@@ -298,6 +324,54 @@ class FeedServer:
             self._selector.register(sock, selectors.EVENT_READ, client)
             self.stats.clients_accepted += 1
             log.info("feed: %s client %s connected", listener.fmt, peer)
+
+    def _dial(self) -> None:
+        now = time.monotonic()
+        for push in self._pushes:
+            if push.sock is not None or now < push.retry_at or self._stopping:
+                continue
+            sock = socket.socket()
+            sock.setblocking(False)
+            code = sock.connect_ex((push.host, push.port))
+            if code not in (0, errno.EINPROGRESS, errno.EWOULDBLOCK):
+                sock.close()
+                self._redial_later(push, os.strerror(code))
+                continue
+            push.sock = sock
+            self._selector.register(sock, selectors.EVENT_WRITE, push)
+
+    def _dialled(self, push: _Push) -> None:
+        sock = push.sock
+        assert sock is not None
+        with contextlib.suppress(KeyError, ValueError, OSError):
+            self._selector.unregister(sock)
+        code = sock.getsockopt(socket.SOL_SOCKET, socket.SO_ERROR)
+        if code != 0:
+            sock.close()
+            push.sock = None
+            self._redial_later(push, os.strerror(code))
+            return
+        push.connected, push.backoff_s = True, 0.5
+        with contextlib.suppress(OSError):
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        client = _Client(sock, push.fmt, f"{push.host}:{push.port} (push)", push=push)
+        self._clients[sock.fileno()] = client
+        self._client_count = len(self._clients)
+        self._selector.register(sock, selectors.EVENT_READ, client)
+        self.stats.push_connects += 1
+        log.info("feed: pushing %s to %s:%d", push.fmt, push.host, push.port)
+
+    def _redial_later(self, push: _Push, reason: str) -> None:
+        push.retry_at = time.monotonic() + push.backoff_s
+        log.info(
+            "feed: %s push to %s:%d: %s; again in %.1f s",
+            push.fmt,
+            push.host,
+            push.port,
+            reason,
+            push.backoff_s,
+        )
+        push.backoff_s = min(push.backoff_s * 2, 10.0)
 
     def _drain(self) -> None:
         self._wake_pending = False
@@ -385,12 +459,20 @@ class FeedServer:
             else:
                 client.sock.shutdown(socket.SHUT_RDWR)
         client.sock.close()
+        if client.push is not None:
+            client.push.sock, client.push.connected = None, False
+            if not self._stopping:
+                self._redial_later(client.push, reason)
         self.stats.clients_closed += 1
         log.info("feed: %s client %s closed (%s)", client.fmt, client.peer, reason)
 
     def _close_all(self) -> None:
         for client in list(self._clients.values()):
             self._close(client, "feed stopped")
+        for push in self._pushes:
+            if push.sock is not None:
+                push.sock.close()
+                push.sock = None
         for listener in self._listeners:
             with contextlib.suppress(KeyError, ValueError, OSError):
                 self._selector.unregister(listener.sock)
@@ -446,6 +528,16 @@ def add_feed_arguments(parser: argparse.ArgumentParser, *, title: str = "feed") 
         help="UTC date and time of simulated t=0 for SBS dates, ISO 8601 "
         "(e.g. 2024-06-01T12:00:00Z), or 'now' (default: when the feed starts)",
     )
+    for fmt, what in (("avr", "AVR lines"), ("beast", "Beast")):
+        group.add_argument(
+            f"--push-{fmt}",
+            action="append",
+            default=[],
+            metavar="HOST:PORT",
+            help=f"also connect out to HOST:PORT and send {what} there, e.g. dump1090's "
+            f"{'raw' if fmt == 'avr' else 'Beast'} input "
+            f"({30001 if fmt == 'avr' else 30004}); reconnects when lost (repeatable)",
+        )
     group.add_argument(
         "--client-buffer-kib",
         default="256",
@@ -462,6 +554,13 @@ def _port(option: str, text: str) -> int:
     if not 0 <= port <= 65535:
         raise FeedServerError(f"{option}: {port} must be 0-65535")
     return port
+
+
+def _host_port(option: str, text: str) -> tuple[str, int]:
+    host, sep, port_text = text.rpartition(":")
+    if not sep or not host or not port_text.isdigit() or not 0 < int(port_text) < 65536:
+        raise FeedServerError(f"{option}: {text!r} must be HOST:PORT with PORT 1-65535")
+    return host.strip("[]"), int(port_text)
 
 
 def parse_epoch(text: str) -> float | None:
@@ -494,9 +593,15 @@ def settings_from_args(args: argparse.Namespace) -> FeedSettings:
         kib = float("nan")
     if not kib >= 1:
         raise FeedServerError(f"--client-buffer-kib: {args.client_buffer_kib!r} must be >= 1")
+    push = tuple(
+        (fmt, *_host_port(f"--push-{fmt}", text))
+        for fmt in ("avr", "beast")
+        for text in getattr(args, f"push_{fmt}")
+    )
     return FeedSettings(
         bind=str(args.bind),
         ports=ports,
+        push=push,
         epoch_s=parse_epoch(str(args.epoch)),
         avr_timestamps=bool(args.avr_timestamps),
         client_buffer_bytes=int(kib * 1024),
@@ -511,14 +616,17 @@ def feed_argv(args: argparse.Namespace) -> list[str]:
     argv += ["--epoch", str(args.epoch), "--client-buffer-kib", str(args.client_buffer_kib)]
     if args.avr_timestamps:
         argv.append("--avr-timestamps")
+    for fmt in ("avr", "beast"):
+        for text in getattr(args, f"push_{fmt}"):
+            argv += [f"--push-{fmt}", str(text)]
     return argv
 
 
 def describe(server: FeedServer) -> str:
     names = {"beast": "Beast", "avr": "AVR", "sbs": "SBS"}
-    return ", ".join(
-        f"{names[fmt]} on {host}:{port}" for fmt, (host, port) in server.addresses.items()
-    )
+    parts = [f"{names[fmt]} on {host}:{port}" for fmt, (host, port) in server.addresses.items()]
+    parts += [f"{names[f]} pushed to {h}:{p}" for f, h, p in server.settings.push]
+    return ", ".join(parts)
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:

@@ -182,3 +182,26 @@ def test_bad_frames_are_counted_and_dropped():
         server.publish(1.0, FRAME)
         assert wait_for(lambda: len(reader.messages) == 1)
         assert server.stats.bad_frames == 2
+
+
+def test_push_connects_out_sends_avr_and_redials_when_lost():
+    with socket.socket() as listener:
+        listener.bind(("127.0.0.1", 0))
+        listener.listen()
+        listener.settimeout(10.0)
+        port = listener.getsockname()[1]
+        s = settings(ports={}, push=(("avr", "127.0.0.1", port),))
+        with FeedServer(s) as server:
+            first, _ = listener.accept()
+            assert wait_for(lambda: server.client_count == 1)
+            server.publish(0.0, FRAME)
+            first.settimeout(5.0)
+            assert first.recv(100) == f"*{FRAME.hex().upper()};\n".encode()
+            first.close()  # the receiver restarts
+            second, _ = listener.accept()  # ... and the feed dials again
+            assert wait_for(lambda: server.stats.push_connects == 2)
+            server.publish(1.0, FRAME)
+            second.settimeout(5.0)
+            assert second.recv(100) == f"*{FRAME.hex().upper()};\n".encode()
+            assert server.client_count == 1
+        second.close()
