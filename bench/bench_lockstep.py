@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
@@ -25,37 +24,14 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from scenarios.inprocess import run_in_process  # noqa: E402
 from scenarios.schema import load_scenario, scenario_to_dict  # noqa: E402
-from traffic_gen.process import traffic_core_from_scenario  # noqa: E402
-from uav_agent.core import AgentCore  # noqa: E402
-from uav_agent.process import agent_config_from_scenario  # noqa: E402
 
 
 def in_process(scenario_path: Path) -> tuple[float, float, int]:
     """Drive every core of the scenario in this process: (sim s, wall s, steps)."""
-    scenario = scenario_to_dict(load_scenario(scenario_path))
-    agents = [AgentCore(agent_config_from_scenario(scenario, u["id"])) for u in scenario["uavs"]]
-    traffic = traffic_core_from_scenario(scenario) if scenario["intruders"] else None
-    step_s = float(scenario["step_s"])
-    n_steps = math.floor(float(scenario["duration_s"]) / step_s + 1e-9) + 1
-    t0 = time.perf_counter()
-    step = 0
-    for step in range(n_steps):
-        t_s = step * step_s
-        sent: list[tuple[int, bytes, int, float]] = []
-        for agent in agents:
-            out = agent.step(t_s)
-            sent += [(agent.config.icao, f.frame, f.seq, f.t_sent_s) for f in out.frames]
-        if traffic is not None:
-            frames, _ = traffic.step(t_s)
-            sent += [(f.icao, f.frame, f.seq, f.t_sent_s) for f in frames]
-        for agent in agents:
-            for icao, frame, seq, t_sent in sent:
-                if icao != agent.config.icao:
-                    agent.hear(frame, icao, seq, t_sent, step)
-        if all(a.arrived for a in agents):
-            break
-    return (step + 1) * step_s, time.perf_counter() - t0, step + 1
+    result = run_in_process(scenario_to_dict(load_scenario(scenario_path)))
+    return result.sim_time_s, result.wall_time_s, result.steps
 
 
 def distributed(scenario_path: Path, out_dir: Path) -> tuple[float, float]:

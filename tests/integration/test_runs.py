@@ -298,3 +298,23 @@ def test_agent_frozen_with_sigstop_is_reported_and_the_others_carry_on(tmp_path)
     assert 55.0 <= faults[0]["t_s"] <= 80.0
     west = summary_of(out)["aircraft"]["west"]
     assert west["arrived"]
+
+
+def test_in_process_driver_reproduces_the_distributed_lockstep_run(head_on_run):
+    """The sweeps in bench/ drive the cores in one process; they must be the same run."""
+    from scenarios.inprocess import run_in_process
+    from scenarios.schema import load_scenario, scenario_to_dict
+
+    _, out = head_on_run
+    result = run_in_process(scenario_to_dict(load_scenario(SCENARIOS / "head_on.yaml")))
+    rows = [line.split(",") for line in (out / "trajectories.csv").read_text().splitlines()[1:]]
+    distributed = {(r[1], r[0]): (float(r[3]), float(r[4])) for r in rows}
+    compared = 0
+    for aircraft_id, samples in result.truth.items():
+        for t_s, x_m, y_m in samples:
+            key = (aircraft_id, f"{t_s:.6f}")
+            if key in distributed:
+                x_csv, y_csv = distributed[key]  # written to the millimetre
+                assert abs(x_csv - x_m) <= 5e-4 + 1e-9 and abs(y_csv - y_m) <= 5e-4 + 1e-9, key
+                compared += 1
+    assert compared > 0.95 * len(rows)

@@ -1,0 +1,81 @@
+"""Drive a scenario's agent cores in one process, exactly as lockstep does over Zenoh.
+
+Every frame sent in step k is handed to every other core before step k+1, with
+its sequence number and send time: the same inputs the processes get from the
+lockstep node, so the same outputs (tests/integration checks that a run gives
+the same trajectories both ways). Used by benchmarks as a baseline without
+Zenoh and processes, and for parameter sweeps that would take too long as
+full runs.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from traffic_gen.process import traffic_core_from_scenario
+from uav_agent.core import AgentCore
+from uav_agent.process import agent_config_from_scenario
+
+
+@dataclass
+class InProcessResult:
+    sim_time_s: float
+    wall_time_s: float
+    steps: int
+    min_separation_m: float
+    los_pairs: set[tuple[str, str]]
+    strategies: dict[str, list[str]]
+    truth: dict[str, list[tuple[float, float, float]]]  # id -> [(t_s, x_m, y_m)]
+
+
+def run_in_process(scenario: dict[str, Any]) -> InProcessResult:
+    agents = [AgentCore(agent_config_from_scenario(scenario, u["id"])) for u in scenario["uavs"]]
+    traffic = traffic_core_from_scenario(scenario) if scenario["intruders"] else None
+    step_s = float(scenario["step_s"])
+    radius_m = float(scenario["separation"]["horizontal_m"])
+    vertical_m = float(scenario["separation"]["vertical_m"] or math.inf)
+    n_steps = math.floor(float(scenario["duration_s"]) / step_s + 1e-9) + 1
+    strategies: dict[str, list[str]] = {a.config.id: [] for a in agents}
+    truth: dict[str, list[tuple[float, float, float]]] = {}
+    min_sep = math.inf
+    los: set[tuple[str, str]] = set()
+    t0 = time.perf_counter()
+    step = 0
+    for step in range(n_steps):
+        t_s = step * step_s
+        sent: list[tuple[int, bytes, int, float]] = []
+        positions: list[tuple[str, str, float, float, float]] = []
+        for agent in agents:
+            out = agent.step(t_s)
+            sent += [(agent.config.icao, f.frame, f.seq, f.t_sent_s) for f in out.frames]
+            strategies[agent.config.id] += [
+                e["strategy"] for e in out.events if e["kind"] == "resolution"
+            ]
+            positions.append(
+                (agent.config.id, "uav", out.truth["x_m"], out.truth["y_m"], out.truth["alt_m"])
+            )
+        if traffic is not None:
+            frames, intruders = traffic.step(t_s)
+            sent += [(f.icao, f.frame, f.seq, f.t_sent_s) for f in frames]
+            positions += [(a["id"], "intruder", a["x_m"], a["y_m"], a["alt_m"]) for a in intruders]
+        for i, (id_a, kind_a, xa, ya, za) in enumerate(positions):
+            truth.setdefault(id_a, []).append((t_s, xa, ya))
+            for id_b, kind_b, xb, yb, zb in positions[i + 1 :]:
+                if kind_a == kind_b == "intruder":
+                    continue
+                d = math.hypot(xa - xb, ya - yb)
+                min_sep = min(min_sep, d)
+                if d < radius_m and abs(za - zb) < vertical_m:
+                    los.add((min(id_a, id_b), max(id_a, id_b)))
+        for agent in agents:
+            for icao, frame, seq, t_sent in sent:
+                if icao != agent.config.icao:
+                    agent.hear(frame, icao, seq, t_sent, step)
+        if all(a.arrived for a in agents):
+            break
+    return InProcessResult(
+        (step + 1) * step_s, time.perf_counter() - t0, step + 1, min_sep, los, strategies, truth
+    )
