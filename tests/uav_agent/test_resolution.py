@@ -34,7 +34,7 @@ OWN_P = np.zeros(2)
 OWN_V = 194.0 * u(0.0)  # north at 194 m/s
 
 # The three showcase encounters (own at the origin flying north at 194 m/s).
-SPEED_CASE = [(np.array([60_000.0, 60_000.0]), 167.0 * u(270.0))]  # crossing from the east
+SPEED_CASE = [(np.array([47_000.0, 43_000.0]), 167.0 * u(270.0))]  # crossing from the east
 HEADING_CASE = [(np.array([0.0, 48_800.0]), 167.0 * u(180.0))]  # head-on at 48.8 km
 COMPOUND_CASE = [(np.array([0.0, 23_700.0]), 167.0 * u(180.0))]  # head-on at 23.7 km
 
@@ -54,9 +54,9 @@ def test_showcase_speed() -> None:
     adv = resolve(OWN_P, OWN_V, SPEED_CASE, radius_m=R)
     assert adv.strategy == "speed"
     assert adv.dheading_rad == 0.0
-    # closed form: own (0, s'), intruder (-167, 0): v_rel = (167, s'), D = (60, 60) km;
+    # closed form: own (0, s'), intruder (-167, 0): v_rel = (167, s'), D = (47, 43) km;
     # on the cone edge cross(D, v_rel)^2 = R^2 |v_rel|^2, a quadratic in s'
-    dx = dy = 60_000.0
+    dx, dy = 47_000.0, 43_000.0
     # (dx s' - dy 167)^2 = R^2 (167^2 + s'^2)
     a = dx**2 - R**2
     b = -2 * dx * dy * 167
@@ -64,12 +64,15 @@ def test_showcase_speed() -> None:
     roots = np.roots([a, b, c])
     dv_expected = min(roots - 194.0, key=abs)
     assert adv.dv_mps == pytest.approx(dv_expected, abs=1e-5)
-    assert adv.dv_mps == pytest.approx(17.976, abs=1e-3)
+    assert adv.dv_mps == pytest.approx(15.849, abs=1e-3)  # the paper reports 15.75
     assert adv.cost == pytest.approx(0.4 * adv.dv_mps)
     assert adv.conflict_indices == (0,)
     assert clears(adv, SPEED_CASE)
     assert adv.min_range_m == pytest.approx(R, rel=1e-6) and adv.min_range_m > R
     np.testing.assert_allclose(adv.v_new_mps, (194.0 + adv.dv_mps) * u(0.0))
+    # the same with a 300 s look-ahead (t_in = 221.6 s)
+    ahead = resolve(OWN_P, OWN_V, SPEED_CASE, radius_m=R, lookahead_s=300)
+    assert ahead.strategy == "speed" and ahead.dv_mps == pytest.approx(adv.dv_mps, abs=1e-9)
 
 
 def test_showcase_heading_speed_cannot_work() -> None:
@@ -112,6 +115,15 @@ def test_showcase_compound_neither_alone_works() -> None:
     assert adv.dv_mps == pytest.approx(11.601, abs=1e-3)
     assert adv.cost == pytest.approx(0.4 * adv.dv_mps + 0.6 * math.tan(DH_MAX))
     assert clears(adv, COMPOUND_CASE)
+    # with a margin of 1.1 (11 km) the same window of beta is met at 26.1 km
+    wide_case = [(np.array([0.0, 26_100.0]), 167.0 * u(180.0))]
+    wide = resolve(OWN_P, OWN_V, wide_case, radius_m=R, margin=1.1, lookahead_s=300)
+    t = math.tan(math.asin(1.1 * R / 26_100.0))
+    assert wide.strategy == "compound" and wide.dheading_rad == pytest.approx(DH_MAX)
+    assert wide.dv_mps == pytest.approx(
+        167.0 * t / (math.sin(DH_MAX) - math.cos(DH_MAX) * t) - 194.0, abs=1e-5
+    )
+    assert clears(wide, wide_case, margin=1.1, lookahead_s=300)
 
 
 def test_paper_cost_and_normalised_cost_can_disagree() -> None:
@@ -240,7 +252,7 @@ def test_infeasible_falls_back_to_the_maximin_range_velocity() -> None:
 def test_priority_order_is_followed() -> None:
     heading_first = resolve(OWN_P, OWN_V, SPEED_CASE, radius_m=R, priority=("heading", "speed"))
     assert heading_first.strategy == "heading"
-    assert heading_first.dheading_rad == pytest.approx(math.radians(-4.3146), abs=1e-5)
+    assert heading_first.dheading_rad == pytest.approx(math.radians(-3.8298), abs=1e-5)
     assert clears(heading_first, SPEED_CASE)
     comp = resolve(OWN_P, OWN_V, SPEED_CASE, radius_m=R, priority=("compound",))
     speed = resolve(OWN_P, OWN_V, SPEED_CASE, radius_m=R)
