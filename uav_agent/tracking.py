@@ -62,6 +62,7 @@ string with ``int(icao_hex, 16)``. Log messages show them as 6 upper-case hex di
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from abc import ABC, abstractmethod
@@ -72,15 +73,7 @@ from types import MappingProxyType
 from typing import Any, ClassVar, Final
 
 import numpy as np
-from filterpy.kalman import (
-    ExtendedKalmanFilter,
-    KalmanFilter,
-    MerweScaledSigmaPoints,
-    UnscentedKalmanFilter,
-    unscented_transform,
-)
 from numpy.typing import ArrayLike, NDArray
-from scipy.stats import chi2
 
 from uav_agent.motion import (
     CT_DIM,
@@ -100,8 +93,10 @@ from uav_agent.motion import (
 )
 
 __all__ = [
+    "BATCHED_FILTER_NAME",
     "COUNTER_KEYS",
     "FILTER_NAMES",
+    "TRACKER_FILTER_NAMES",
     "UKF_ALPHA",
     "UKF_BETA",
     "UKF_KAPPA",
@@ -119,6 +114,10 @@ logger = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 
 FILTER_NAMES: Final = ("ukf", "ekf", "kf")
+# A Tracker-only name: the same UKF as "ukf", all tracks in vectorised numpy steps
+# (uav_agent.batched_ukf, no filterpy); there is no per-track Track for it.
+BATCHED_FILTER_NAME: Final = "ukf-batched"
+TRACKER_FILTER_NAMES: Final = (*FILTER_NAMES, BATCHED_FILTER_NAME)
 UKF_ALPHA: Final = 1e-3
 UKF_BETA: Final = 2.0
 UKF_KAPPA: Final = 0.0
@@ -240,6 +239,8 @@ class TrackingConfig:
         """Squared-Mahalanobis gate for a 3-vector (inf when gating is disabled)."""
         if self.gate_probability >= 1.0:
             return math.inf
+        from scipy.stats import chi2  # imported on use: scipy.stats costs ~0.3 s
+
         return float(chi2.ppf(self.gate_probability, df=3))
 
 
@@ -286,6 +287,17 @@ class TrackEstimate:
 
 
 # --------------------------------------------------------------------------- filters
+
+
+def _filterpy_kalman() -> Any:
+    """``filterpy.kalman``, imported when the first filterpy filter is built.
+
+    Importing it pulls scipy (~0.6 s and ~70 MB per process), which an agent on the
+    "ukf-batched" tracker never needs.
+    """
+    import filterpy.kalman
+
+    return filterpy.kalman
 
 
 _CT_POSITION_LIST: Final = list(CT_POSITION_INDEX)
@@ -374,10 +386,12 @@ class _UkfTurnFilter(_MotionFilter):
 
     def __init__(self, config: TrackingConfig) -> None:
         super().__init__(config)
-        self.points = MerweScaledSigmaPoints(
+        fk = _filterpy_kalman()
+        self._unscented_transform = fk.unscented_transform
+        self.points = fk.MerweScaledSigmaPoints(
             n=CT_DIM, alpha=UKF_ALPHA, beta=UKF_BETA, kappa=UKF_KAPPA
         )
-        self._ukf = UnscentedKalmanFilter(
+        self._ukf = fk.UnscentedKalmanFilter(
             dim_x=CT_DIM, dim_z=3, dt=1.0, hx=_ct_position_hx, fx=ct_transition, points=self.points
         )
         self._ukf.R = config.position_R
@@ -398,7 +412,7 @@ class _UkfTurnFilter(_MotionFilter):
     def peek(self, dt_s: float) -> tuple[FloatArray, FloatArray]:
         # The same steps as UnscentedKalmanFilter.predict, on copies.
         sigmas = self.points.sigma_points(self.x, self.P)
-        x, P = unscented_transform(
+        x, P = self._unscented_transform(
             ct_transition(sigmas, dt_s), self.points.Wm, self.points.Wc, self.process_noise(dt_s)
         )
         return np.asarray(x, dtype=float), np.asarray(P, dtype=float)
@@ -408,17 +422,23 @@ class _UkfTurnFilter(_MotionFilter):
         self._ukf.update(z, R=R, hx=hx)
 
 
-class _TurnEKF(ExtendedKalmanFilter):
-    """filterpy EKF whose state propagation is the exact CT transition, not ``F @ x``."""
+@functools.cache
+def _turn_ekf_class() -> Any:
+    """The filterpy EKF subclass below, defined on first use (filterpy is imported lazily)."""
 
-    x: FloatArray
+    class _TurnEKF(_filterpy_kalman().ExtendedKalmanFilter):  # type: ignore[misc]
+        """filterpy EKF whose state propagation is the exact CT transition, not ``F @ x``."""
 
-    def __init__(self) -> None:
-        super().__init__(dim_x=CT_DIM, dim_z=3)
-        self.dt_s = 0.0
+        x: FloatArray
 
-    def predict_x(self, u: Any = 0) -> None:
-        self.x = ct_transition(self.x, self.dt_s)
+        def __init__(self) -> None:
+            super().__init__(dim_x=CT_DIM, dim_z=3)
+            self.dt_s = 0.0
+
+        def predict_x(self, u: Any = 0) -> None:
+            self.x = ct_transition(self.x, self.dt_s)
+
+    return _TurnEKF
 
 
 class _EkfTurnFilter(_MotionFilter):
@@ -430,7 +450,7 @@ class _EkfTurnFilter(_MotionFilter):
 
     def __init__(self, config: TrackingConfig) -> None:
         super().__init__(config)
-        self._ekf = _TurnEKF()
+        self._ekf = _turn_ekf_class()()
         self._ekf.R = config.position_R
 
     @property
@@ -464,7 +484,7 @@ class _KfConstantVelocityFilter(_MotionFilter):
 
     def __init__(self, config: TrackingConfig) -> None:
         super().__init__(config)
-        self._kf = KalmanFilter(dim_x=CV_DIM, dim_z=3)
+        self._kf = _filterpy_kalman().KalmanFilter(dim_x=CV_DIM, dim_z=3)
         self._kf.H = self.H_position
         self._kf.R = config.position_R
 
@@ -808,7 +828,11 @@ class Tracker:
     ``f"{kind}_{outcome}"`` (see :class:`Outcome`) plus ``tracks_dropped``.
 
     Args:
-        filter_name: "ukf" | "ekf" | "kf" for every track.
+        filter_name: "ukf" | "ekf" | "kf" for every track, or "ukf-batched":
+            ``Tracker("ukf-batched", ...)`` returns a
+            :class:`uav_agent.batched_ukf.BatchedTracker` (a subclass), the "ukf" filter
+            run for all tracks at once in numpy; it buffers the updates of a tick (see
+            its docstring for what the update methods return).
         track_timeout_s: a track is dropped by :meth:`drop_stale` after more than this
             many seconds without an accepted update, s (> 0).
         config: noise and gating parameters of every track; ``TrackingConfig()``.
@@ -819,6 +843,15 @@ class Tracker:
             non-positive ``track_timeout_s``.
     """
 
+    def __new__(cls, filter_name: str = "ukf", *args: Any, **kwargs: Any) -> Tracker:
+        # The backend hook: the batched tracker is chosen by name, so everything that
+        # builds a Tracker from a config (AgentCore) can select it without a change.
+        if cls is Tracker and filter_name == BATCHED_FILTER_NAME:
+            from uav_agent.batched_ukf import BatchedTracker
+
+            return super().__new__(BatchedTracker)
+        return super().__new__(cls)
+
     def __init__(
         self,
         filter_name: str = "ukf",
@@ -827,7 +860,9 @@ class Tracker:
         config: TrackingConfig | None = None,
         owner: str = "",
     ) -> None:
-        _check_filter_name(filter_name)
+        if filter_name not in _FILTERS:
+            allowed = ", ".join(map(repr, TRACKER_FILTER_NAMES))
+            raise ValueError(f"unknown filter_name {filter_name!r}; allowed: {allowed}")
         _check_positive("track_timeout_s", track_timeout_s)
         self._filter_name = filter_name
         self._track_timeout_s = float(track_timeout_s)

@@ -1,0 +1,1046 @@
+"""The "ukf" tracker for all tracks at once: vectorised numpy UKF steps, no filterpy.
+
+Pure core: no Zenoh, no clock, no I/O; every call takes the simulated time ``t_s``.
+
+Why: one filterpy ``UnscentedKalmanFilter`` update costs about 150 us of Python per
+track (a Python call per sigma point, small-matrix numpy calls), and importing filterpy
+costs about 0.6 s and 70 MB per process (it pulls scipy). Here one tick predicts and
+updates every track that has a measurement in a handful of numpy calls over arrays of
+shape (tracks, 15, 7), so the cost of an agent's tracking grows slowly with the number
+of tracks. Importing this module imports numpy, :mod:`uav_agent.motion` and
+:mod:`uav_agent.tracking` (which imports filterpy and scipy only when a filterpy filter
+or ``TrackingConfig.gate_threshold`` is used), never filterpy or scipy.
+
+The filter is filterpy's, step by step (filterpy 2.0 ``UnscentedKalmanFilter`` with
+``MerweScaledSigmaPoints(n=7, alpha=1e-3, beta=2, kappa=0)``), on the CT model of
+:mod:`uav_agent.motion` (state ``[x, y, vx, vy, omega, z, vz]``):
+
+* sigma points: ``lambda = alpha^2 (n + kappa) - n``; ``U`` the upper Cholesky factor
+  of ``(n + lambda) P`` (scipy's ``cholesky``: LAPACK ``potrf`` on the upper triangle;
+  here numpy's ``cholesky(upper=True)``, the same routine);
+  ``chi_0 = x``, ``chi_{1+k} = x + U[k]``, ``chi_{1+n+k} = x - U[k]``; weights
+  ``Wm_0 = lambda / (n + lambda)``, ``Wc_0 = Wm_0 + 1 - alpha^2 + beta``, all others
+  ``1 / (2 (n + lambda))``.
+* predict over ``dt`` (per track): ``chi_f = f(chi, dt)`` (the exact CT turn, the same
+  formulas as ``ct_transition`` on one state), ``x = sum Wm chi_f``,
+  ``P = sum Wc (chi_f - x)(chi_f - x)^T + Q(dt)`` (``ct_process_noise``).
+* update with ``z`` (3,) of one kind (position selects ``x, y, z``; velocity selects
+  ``vx, vy, vz``): filterpy regenerates the sigma points from the predicted ``(x, P)``
+  at the end of ``predict`` and its ``update`` uses those, so here ``chi`` are the sigma
+  points of the predicted state; ``chi_h = h(chi)``, ``zp = sum Wm chi_h``,
+  ``S = sum Wc (chi_h - zp)(chi_h - zp)^T + R``, ``Pxz = sum Wc (chi - x)(chi_h - zp)^T``,
+  ``K = Pxz S^-1`` (``inv``, as filterpy), ``x += K (z - zp)``, ``P -= K S K^T``.
+* gating, re-initialisation, out-of-order and timeout rules: exactly those of
+  :class:`uav_agent.tracking.Track` (read its module docstring): the gate compares
+  ``y^T S^-1 y`` with ``y = z - H x_prior``, ``S = H P_prior H^T + R`` against the
+  chi-square 3-dof quantile; a rejection leaves the track as it was; the
+  ``max_consecutive_rejections``-th rejection in a row re-initialises from the fix.
+
+Every track is predicted before each of its updates, also when ``dt = 0``, because
+filterpy does that too and a zero-``dt`` unscented transform is not bit-for-bit a no-op.
+The results agree with the per-track filterpy path to ``np.allclose`` (rounding only:
+summation order in the weighted sums, ``np.sin`` vs ``math.sin``; with ``alpha = 1e-3``
+the centre weight is about ``-1e6``, which amplifies them to ~1e-10 relative).
+
+API:
+
+* :func:`sigma_points`, :func:`unscented_transform`, :func:`ct_transition_per_track`,
+  :func:`ct_process_noise_per_track`, :func:`ukf_predict`, :func:`ukf_update`: the maths
+  on stacks ``x (m, 7)``, ``P (m, 7, 7)`` with a per-track ``dt (m,)``.
+* :class:`BatchedUkf`: the state of many tracks in arrays ``x (cap, 7)``,
+  ``P (cap, 7, 7)``, ``t_s (cap,)`` indexed by slot; :meth:`BatchedUkf.predict_to` and
+  :meth:`BatchedUkf.update` are filterpy's ``predict`` and ``update`` for the tracks in
+  ``slots``; :meth:`BatchedUkf.step` is :class:`~uav_agent.tracking.Track`'s gated update.
+* :class:`BatchedTracker`: :class:`uav_agent.tracking.Tracker`'s interface over a
+  :class:`BatchedUkf`. Select it with ``Tracker("ukf-batched")`` (or the agent's
+  ``filter_name = "ukf-batched"``), or build it directly.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Final, Literal, cast
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from uav_agent.motion import CT_DIM, CT_OMEGA_INDEX, CT_POSITION_INDEX, CT_VELOCITY_INDEX
+from uav_agent.tracking import (
+    BATCHED_FILTER_NAME,
+    COUNTER_KEYS,
+    UKF_ALPHA,
+    UKF_BETA,
+    UKF_KAPPA,
+    Kind,
+    Outcome,
+    Tracker,
+    TrackEstimate,
+    TrackingConfig,
+    VelocityFix,
+    _check_icao,
+    _check_positive,
+    _covariance3,
+    _is_finite,
+    _vector3,
+)
+
+__all__ = [
+    "N_SIGMAS",
+    "STEP_OUTCOMES",
+    "WC",
+    "WM",
+    "BatchedTrackView",
+    "BatchedTracker",
+    "BatchedUkf",
+    "chi2_3dof_quantile",
+    "ct_process_noise_per_track",
+    "ct_transition_per_track",
+    "merwe_weights",
+    "sigma_points",
+    "ukf_predict",
+    "ukf_update",
+    "unscented_transform",
+]
+
+logger = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+N_SIGMAS: Final = 2 * CT_DIM + 1
+
+_POSITION: Final = np.array(CT_POSITION_INDEX, dtype=np.intp)
+_VELOCITY: Final = np.array(CT_VELOCITY_INDEX, dtype=np.intp)
+_SELECT: Final = {Kind.POSITION: _POSITION, Kind.VELOCITY: _VELOCITY}
+_KIND_COLUMN: Final = {Kind.POSITION: 0, Kind.VELOCITY: 1}
+# Position then velocity: the order of TrackEstimate.P.
+_ESTIMATE: Final = np.concatenate([_POSITION, _VELOCITY])
+
+# What BatchedUkf.step returns per measurement, as indices into this tuple.
+STEP_OUTCOMES: Final = (
+    Outcome.ACCEPTED,
+    Outcome.REINITIALISED,
+    Outcome.REJECTED_GATE,
+    Outcome.REJECTED_OUT_OF_ORDER,
+)
+_ACCEPTED, _REINITIALISED, _REJECTED_GATE, _REJECTED_OUT_OF_ORDER = range(4)
+
+
+def merwe_weights(
+    n: int, alpha: float, beta: float, kappa: float
+) -> tuple[float, FloatArray, FloatArray]:
+    """Return ``(lambda, Wm, Wc)`` of Van der Merwe's scaled sigma points.
+
+    The same float operations as filterpy's ``MerweScaledSigmaPoints._compute_weights``.
+    """
+    lambda_ = alpha**2 * (n + kappa) - n
+    c = 0.5 / (n + lambda_)
+    Wc = np.full(2 * n + 1, c)
+    Wm = np.full(2 * n + 1, c)
+    Wc[0] = lambda_ / (n + lambda_) + (1 - alpha**2 + beta)
+    Wm[0] = lambda_ / (n + lambda_)
+    Wm.flags.writeable = False
+    Wc.flags.writeable = False
+    return lambda_, Wm, Wc
+
+
+_LAMBDA, WM, WC = merwe_weights(CT_DIM, UKF_ALPHA, UKF_BETA, UKF_KAPPA)
+_WC_COLUMN: Final = WC[:, np.newaxis]
+
+
+def chi2_3dof_quantile(probability: float) -> float:
+    """Quantile of the chi-square distribution with 3 degrees of freedom (no scipy).
+
+    ``TrackingConfig.gate_threshold`` uses ``scipy.stats.chi2.ppf``; this agrees with it
+    to a few ulp (the tests check it), so a gate decision can differ only for a squared
+    distance within ~1e-15 relative of the threshold.
+
+    Args:
+        probability: ``0 < p <= 1``; 1 returns ``inf`` (gating disabled).
+    """
+    if not (0.0 < probability <= 1.0):
+        raise ValueError(f"probability must satisfy 0 < p <= 1, got {probability!r}")
+    if probability == 1.0:
+        return math.inf
+    # With s = sqrt(x/2): cdf = erf(s) - sqrt(2x/pi) e^{-x/2}, sf = erfc(s) + sqrt(2x/pi) e^{-x/2},
+    # pdf = sqrt(x/(2 pi)) e^{-x/2}. Newton on the smaller tail (no cancellation there
+    # except the cdf at tiny x, where the series of the lower incomplete gamma is used).
+    upper = probability > 0.5
+    target = 1.0 - probability if upper else probability
+
+    def tail(x: float) -> float:
+        if upper:
+            return math.erfc(math.sqrt(0.5 * x)) + math.sqrt(2.0 * x / math.pi) * math.exp(-0.5 * x)
+        y = 0.5 * x
+        if y < 2.5:  # P(3/2, y) = y^{3/2} e^{-y} / Gamma(5/2) * sum y^k / ((5/2)...(3/2+k))
+            term, total, k = 1.0, 1.0, 0
+            while term > 1e-17 * total:
+                k += 1
+                term *= y / (1.5 + k)
+                total += term
+            return y**1.5 * math.exp(-y) / math.gamma(2.5) * total
+        return math.erf(math.sqrt(y)) - math.sqrt(2.0 * x / math.pi) * math.exp(-y)
+
+    # Wilson-Hilferty start, then Newton steps on the tail (tail' = -+ pdf).
+    z = math.sqrt(2.0) * _inverse_normal_cdf(probability)
+    x = max(3.0 * (1.0 - 2.0 / 27.0 + z * math.sqrt(2.0 / 27.0)) ** 3, 1e-8)
+    for _ in range(100):
+        pdf = math.sqrt(x / (2.0 * math.pi)) * math.exp(-0.5 * x)
+        step = (tail(x) - target) / pdf * (1.0 if upper else -1.0)
+        x_new = max(x + step, 0.5 * x)
+        if abs(x_new - x) <= 4e-16 * x:
+            return x_new
+        x = x_new
+    return x
+
+
+def _inverse_normal_cdf(p: float) -> float:
+    """A start value: the standard normal quantile / sqrt(2) by bisection on erf (coarse)."""
+    lo, hi = -10.0, 10.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if 0.5 * math.erfc(-mid) < p:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+# ------------------------------------------------------------------- the maths
+
+
+def _upper_cholesky(A: FloatArray) -> FloatArray:
+    """Upper Cholesky factors ``U`` (``U^T U = A``) of a stack ``A``, from its upper triangle.
+
+    filterpy's sigma points use ``scipy.linalg.cholesky`` (LAPACK ``potrf`` with
+    ``uplo='U'``); numpy >= 2.0 runs the same routine with ``upper=True`` and gives the
+    same bits. Older numpy: the transpose of the lower factor of ``A^T`` (same triangle,
+    a different summation order, so equal to ~1 ulp).
+    """
+    if _NUMPY_HAS_UPPER_CHOLESKY:
+        U = np.linalg.cholesky(A, upper=True)  # type: ignore[call-arg,unused-ignore]
+        return cast(FloatArray, U)
+    return np.swapaxes(np.linalg.cholesky(np.swapaxes(A, -1, -2)), -1, -2)
+
+
+_NUMPY_HAS_UPPER_CHOLESKY: Final = int(np.__version__.split(".")[0]) >= 2
+
+
+def sigma_points(x: FloatArray, P: FloatArray) -> FloatArray:
+    """Merwe scaled sigma points (m, 15, 7) of states ``x`` (m, 7), covariances ``P`` (m, 7, 7).
+
+    Raises:
+        numpy.linalg.LinAlgError: a covariance is not positive definite (filterpy's
+            scipy Cholesky fails on the same matrices).
+    """
+    U = _upper_cholesky((_LAMBDA + CT_DIM) * P)
+    m = x.shape[0]
+    sigmas = np.empty((m, N_SIGMAS, CT_DIM))
+    sigmas[:, 0] = x
+    sigmas[:, 1 : CT_DIM + 1] = x[:, np.newaxis, :] + U
+    sigmas[:, CT_DIM + 1 :] = x[:, np.newaxis, :] - U
+    return sigmas
+
+
+def unscented_transform(
+    sigmas: FloatArray, noise_cov: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """Weighted mean (m, d) and covariance (m, d, d) of sigma points (m, 15, d), + noise."""
+    mean = WM @ sigmas
+    y = sigmas - mean[:, np.newaxis, :]
+    cov = np.swapaxes(y, -1, -2) @ (_WC_COLUMN * y)
+    if noise_cov is not None:
+        cov += noise_cov
+    return mean, cov
+
+
+def ct_transition_per_track(
+    x: FloatArray, dt_s: FloatArray, *, formula: Literal["point", "stack"] = "point"
+) -> FloatArray:
+    """Propagate CT states (m, k, 7) by a time step per track ``dt_s`` (m,), s.
+
+    :func:`uav_agent.motion.ct_transition` has two spellings of the same turn, equal to
+    the last few bits: on one state ``sin(a)/a`` guarded at ``a == 0`` (``"point"``:
+    filterpy's ``predict`` calls it once per sigma point), on a stack ``np.sinc``
+    (``"stack"``: ``Track.predict_at`` propagates all sigma points in one call). Both are
+    applied here elementwise, ``dt`` broadcast over the ``k`` states of each track.
+    """
+    dt = np.asarray(dt_s, dtype=float)[:, np.newaxis]
+    px, py, vx, vy, omega, pz, vz = (x[..., k] for k in range(CT_DIM))
+    a = omega * dt
+    if formula == "point":
+        sin_a, cos_a = np.sin(a), np.cos(a)
+        half = 0.5 * a
+        straight = a == 0.0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sinc_half = np.sin(half) / half
+            s = np.where(straight, dt, dt * sin_a / a)
+            c = np.where(straight, 0.0, dt * half * sinc_half * sinc_half)
+    else:
+        s = dt * np.sinc(a / np.pi)
+        c = dt * 0.5 * a * np.sinc(a / (2.0 * np.pi)) ** 2
+        cos_a, sin_a = np.cos(a), np.sin(a)
+    out = np.empty_like(x)
+    out[..., 0] = px + s * vx + c * vy
+    out[..., 1] = py + s * vy - c * vx
+    out[..., 2] = cos_a * vx + sin_a * vy
+    out[..., 3] = -sin_a * vx + cos_a * vy
+    out[..., 4] = omega
+    out[..., 5] = pz + vz * dt
+    out[..., 6] = vz
+    return out
+
+
+def ct_process_noise_per_track(dt_s: FloatArray, config: TrackingConfig) -> FloatArray:
+    """Process noise Q (m, 7, 7) over ``dt_s`` (m,): ``ct_process_noise`` per track."""
+    t = np.abs(np.asarray(dt_s, dtype=float))
+    # Python's float ** k (C pow, as in ct_process_noise) and numpy's t ** k differ in
+    # the last bit for a few % of values; two lists of m floats cost a few us.
+    t_list = t.tolist()
+    t2 = np.array([v**2 for v in t_list])
+    t3 = np.array([v**3 for v in t_list])
+    Q = np.zeros((t.shape[0], CT_DIM, CT_DIM))
+    for pos, vel, psd in (
+        (0, 2, config.accel_psd_m2ps3),
+        (1, 3, config.accel_psd_m2ps3),
+        (5, 6, config.vertical_accel_psd_m2ps3),
+    ):
+        Q[:, pos, pos] = psd * t3 / 3.0
+        Q[:, pos, vel] = Q[:, vel, pos] = psd * t2 / 2.0
+        Q[:, vel, vel] = psd * t
+    Q[:, CT_OMEGA_INDEX, CT_OMEGA_INDEX] = config.turn_rate_psd_rad2ps3 * t
+    return Q
+
+
+def ukf_predict(
+    x: FloatArray,
+    P: FloatArray,
+    dt_s: FloatArray,
+    config: TrackingConfig,
+    *,
+    formula: Literal["point", "stack"] = "point",
+) -> tuple[FloatArray, FloatArray]:
+    """filterpy's ``predict(dt)`` for every track: the prior ``(x (m, 7), P (m, 7, 7))``.
+
+    ``formula="stack"`` is ``Track.predict_at`` instead (see :func:`ct_transition_per_track`).
+    """
+    sigmas_f = ct_transition_per_track(sigma_points(x, P), dt_s, formula=formula)
+    return unscented_transform(sigmas_f, ct_process_noise_per_track(dt_s, config))
+
+
+def ukf_update(
+    x: FloatArray, P: FloatArray, z: FloatArray, R: FloatArray, kind: Kind
+) -> tuple[FloatArray, FloatArray]:
+    """filterpy's ``update(z, R, hx)`` after a ``predict``: the posterior ``(x, P)``.
+
+    Args:
+        x, P: the predicted states (m, 7) and covariances (m, 7, 7).
+        z: measurements (m, 3) of ``kind`` (position m or velocity m/s, ENU).
+        R: their noise covariances (m, 3, 3).
+        kind: which three states ``z`` measures.
+    """
+    sigmas_f = sigma_points(x, P)  # what filterpy's predict leaves in sigmas_f
+    # C order: BLAS then sums in filterpy's order (the ~-1e6 centre weight makes the
+    # weighted mean of ~1e3 m positions sensitive to it at the 1e-7 m level).
+    sigmas_h = np.ascontiguousarray(sigmas_f[:, :, _SELECT[kind]])
+    zp, S = unscented_transform(sigmas_h, R)
+    SI = np.linalg.inv(S)
+    dx = sigmas_f - x[:, np.newaxis, :]
+    dz = sigmas_h - zp[:, np.newaxis, :]
+    # filterpy's cross_variance: Pxz += Wc[i] * outer(dx_i, dz_i), in order of i.
+    Pxz = np.zeros((x.shape[0], CT_DIM, dz.shape[-1]))
+    for i in range(N_SIGMAS):
+        Pxz += WC[i] * (dx[:, i, :, np.newaxis] * dz[:, i, np.newaxis, :])
+    K = Pxz @ SI
+    y = z - zp
+    x_new = x + (K @ y[..., np.newaxis])[..., 0]
+    P_new = P - K @ (S @ np.swapaxes(K, -1, -2))
+    return x_new, P_new
+
+
+# ------------------------------------------------------------------- the filter bank
+
+
+class BatchedUkf:
+    """CT-UKF states of many tracks in arrays indexed by slot (see the module docstring).
+
+    Attributes (one row per slot; rows of free slots are meaningless):
+        x: states (capacity, 7), order of :mod:`uav_agent.motion`.
+        P: covariances (capacity, 7, 7).
+        t_s: time of each state, s.
+        last_data_t_s: time of the newest accepted or re-initialising measurement, s.
+        rejections: gate rejections in a row (capacity, 2), column 0 position, 1 velocity.
+        last_mahalanobis2: squared Mahalanobis distance of the last gated measurement.
+
+    Methods taking ``slots`` act on those tracks together; a slot may appear only once
+    per call (its measurements in one call are independent of each other).
+
+    Args:
+        config: noise and gating parameters; ``TrackingConfig()`` by default.
+        capacity: initial number of rows (grows by doubling).
+    """
+
+    def __init__(self, config: TrackingConfig | None = None, *, capacity: int = 16) -> None:
+        self.config = config if config is not None else TrackingConfig()
+        self.gate_threshold = chi2_3dof_quantile(self.config.gate_probability)
+        c = self.config
+        self._initial_velocity_P = c.initial_velocity_P
+        self._initial_omega_var = c.initial_turn_rate_sigma_radps**2
+        capacity = max(int(capacity), 1)
+        self.x = np.zeros((capacity, CT_DIM))
+        self.P = np.zeros((capacity, CT_DIM, CT_DIM))
+        self.t_s = np.zeros(capacity)
+        self.last_data_t_s = np.zeros(capacity)
+        self.rejections = np.zeros((capacity, 2), dtype=np.intp)
+        self.last_mahalanobis2 = np.zeros(capacity)
+        self._free = list(range(capacity - 1, -1, -1))
+        self._live = np.zeros(capacity, dtype=bool)
+
+    def __len__(self) -> int:
+        return int(self._live.sum())
+
+    @property
+    def live_slots(self) -> IntArray:
+        """The slots in use, ascending."""
+        return np.flatnonzero(self._live)
+
+    def _grow(self) -> None:
+        old = self.x.shape[0]
+        new = 2 * old
+        for name in ("x", "P", "t_s", "last_data_t_s", "rejections", "last_mahalanobis2"):
+            a = getattr(self, name)
+            b = np.zeros((new, *a.shape[1:]), dtype=a.dtype)
+            b[:old] = a
+            setattr(self, name, b)
+        live = np.zeros(new, dtype=bool)
+        live[:old] = self._live
+        self._live = live
+        self._free.extend(range(new - 1, old - 1, -1))
+
+    def add(self, x: ArrayLike, P: ArrayLike, t_s: float) -> int:
+        """Start a track with state ``x`` (7,), covariance ``P`` (7, 7) at ``t_s``; its slot."""
+        if not self._free:
+            self._grow()
+        slot = self._free.pop()
+        self.x[slot] = x
+        self.P[slot] = P
+        self.t_s[slot] = self.last_data_t_s[slot] = t_s
+        self.rejections[slot] = 0
+        self.last_mahalanobis2[slot] = 0.0
+        self._live[slot] = True
+        return slot
+
+    def add_from_fix(
+        self, t_s: float, p_m: FloatArray, R: FloatArray, v_mps: FloatArray, P_v: FloatArray
+    ) -> int:
+        """Start a track from a position fix, as ``Track`` does; return its slot.
+
+        Args:
+            t_s: time of the fix, s.
+            p_m: position (3,) ENU m, with noise ``R`` (3, 3) m^2.
+            v_mps: initial velocity (3,) m/s (zeros if unknown), covariance ``P_v`` (3, 3).
+        """
+        x = np.zeros(CT_DIM)
+        P = np.zeros((CT_DIM, CT_DIM))
+        x[_POSITION] = p_m
+        x[_VELOCITY] = v_mps
+        P[np.ix_(_POSITION, _POSITION)] = R
+        P[np.ix_(_VELOCITY, _VELOCITY)] = P_v
+        P[CT_OMEGA_INDEX, CT_OMEGA_INDEX] = self._initial_omega_var
+        return self.add(x, P, t_s)
+
+    def remove(self, slots: Sequence[int] | IntArray) -> None:
+        """Free the slots (their tracks are dropped)."""
+        for slot in np.asarray(slots, dtype=np.intp).tolist():
+            if not self._live[slot]:
+                raise ValueError(f"slot {slot} is not in use")
+            self._live[slot] = False
+            self._free.append(slot)
+
+    def _slots(self, slots: Sequence[int] | IntArray) -> IntArray:
+        s = np.asarray(slots, dtype=np.intp).reshape(-1)
+        if not self._live[s].all():
+            raise ValueError(f"slots not in use: {s[~self._live[s]].tolist()}")
+        if np.unique(s).size != s.size:
+            raise ValueError("a slot may appear only once per call")
+        return s
+
+    # ------------------------------------------------------------ filterpy's steps
+
+    def predict_to(self, slots: Sequence[int] | IntArray, t_s: ArrayLike) -> None:
+        """filterpy ``predict`` of each track in ``slots`` to its time ``t_s`` (mutates)."""
+        s = self._slots(slots)
+        t = np.broadcast_to(np.asarray(t_s, dtype=float), s.shape)
+        self.x[s], self.P[s] = ukf_predict(self.x[s], self.P[s], t - self.t_s[s], self.config)
+        self.t_s[s] = t
+
+    def update(
+        self, slots: Sequence[int] | IntArray, z: ArrayLike, R: ArrayLike, kind: Kind
+    ) -> None:
+        """filterpy ``update`` (no gate) of each track in ``slots``; call :meth:`predict_to` first.
+
+        Args:
+            z: measurements (m, 3) of ``kind``.
+            R: noise (3, 3) for all or (m, 3, 3) per measurement.
+        """
+        s = self._slots(slots)
+        z_arr = np.asarray(z, dtype=float).reshape(s.size, 3)
+        R_arr = np.broadcast_to(np.asarray(R, dtype=float), (s.size, 3, 3))
+        self.x[s], self.P[s] = ukf_update(self.x[s], self.P[s], z_arr, R_arr, kind)
+
+    def peek(self, slots: Sequence[int] | IntArray, t_s: float) -> tuple[FloatArray, FloatArray]:
+        """The tracks' ``(x, P)`` at ``t_s`` without mutating (``Track.predict_at``'s rule).
+
+        A track whose state is at ``t_s`` already is returned as it is; the others are
+        predicted by ``t_s - t`` (no regeneration of the sigma points afterwards).
+        """
+        s = np.asarray(slots, dtype=np.intp).reshape(-1)
+        x, P = self.x[s], self.P[s]
+        moved = self.t_s[s] != t_s
+        if moved.any():
+            x[moved], P[moved] = ukf_predict(
+                x[moved], P[moved], t_s - self.t_s[s[moved]], self.config, formula="stack"
+            )
+        return x, P
+
+    # ---------------------------------------------------------- Track's gated update
+
+    def step(
+        self,
+        slots: Sequence[int] | IntArray,
+        t_s: ArrayLike,
+        z: ArrayLike,
+        R: ArrayLike,
+        kind: Kind,
+    ) -> IntArray:
+        """Gated update of each track in ``slots`` by one measurement, as ``Track._update``.
+
+        Predict to the measurement's time (also for ``dt = 0``), test the gate against
+        the prediction, then accept (update), reject (the track stays as it was) or
+        re-initialise. Measurements older than the track are rejected as out of order.
+        Non-finite inputs are the caller's to refuse.
+
+        Args:
+            slots: tracks (m,), each at most once.
+            t_s: measurement times (m,) or one time, s.
+            z: measurements (m, 3) of ``kind``.
+            R: noise (3, 3) for all or (m, 3, 3) per measurement.
+            kind: position or velocity.
+
+        Returns:
+            Per measurement an index into :data:`STEP_OUTCOMES`.
+        """
+        s_all = self._slots(slots)
+        m = s_all.size
+        t_all = np.broadcast_to(np.asarray(t_s, dtype=float), (m,))
+        z_all = np.asarray(z, dtype=float).reshape(m, 3)
+        R_all = np.broadcast_to(np.asarray(R, dtype=float), (m, 3, 3))
+        codes = np.full(m, _ACCEPTED, dtype=np.intp)
+        in_order = t_all >= self.t_s[s_all]
+        codes[~in_order] = _REJECTED_OUT_OF_ORDER
+        if not in_order.all():
+            s_all, t_all = s_all[in_order], t_all[in_order]
+            z_all, R_all = z_all[in_order], R_all[in_order]
+        if s_all.size == 0:
+            return codes
+        sel = _SELECT[kind]
+        column = _KIND_COLUMN[kind]
+        x_prior, P_prior = ukf_predict(
+            self.x[s_all], self.P[s_all], t_all - self.t_s[s_all], self.config
+        )
+        y = z_all - x_prior[:, sel]
+        S = P_prior[:, sel[:, np.newaxis], sel] + R_all
+        d2 = np.einsum("mi,mi->m", y, np.linalg.solve(S, y[..., np.newaxis])[..., 0])
+        self.last_mahalanobis2[s_all] = d2
+        rejected = d2 > self.gate_threshold
+        result = np.full(s_all.size, _ACCEPTED, dtype=np.intp)
+        if rejected.any():
+            rej_slots = s_all[rejected]
+            self.rejections[rej_slots, column] += 1
+            reinit = np.zeros_like(rejected)
+            reinit[rejected] = (
+                self.rejections[rej_slots, column] >= self.config.max_consecutive_rejections
+            )
+            result[rejected] = _REJECTED_GATE  # the track is left as it was
+            if reinit.any():
+                result[reinit] = _REINITIALISED
+                self._reinitialise(
+                    s_all[reinit],
+                    t_all[reinit],
+                    z_all[reinit],
+                    R_all[reinit],
+                    kind,
+                    x_prior[reinit],
+                    P_prior[reinit],
+                )
+        accepted = ~rejected
+        if accepted.any():
+            s = s_all[accepted]
+            self.x[s], self.P[s] = ukf_update(
+                x_prior[accepted], P_prior[accepted], z_all[accepted], R_all[accepted], kind
+            )
+            self.t_s[s] = self.last_data_t_s[s] = t_all[accepted]
+            self.rejections[s, column] = 0
+        codes[in_order] = result
+        return codes
+
+    def _reinitialise(
+        self,
+        s: IntArray,
+        t: FloatArray,
+        z: FloatArray,
+        R: FloatArray,
+        kind: Kind,
+        x_prior: FloatArray,
+        P_prior: FloatArray,
+    ) -> None:
+        """``Track._reinitialise`` for the tracks ``s``, predicted to ``t`` already."""
+        m = s.size
+        if kind is Kind.POSITION:
+            x = np.zeros((m, CT_DIM))
+            P = np.zeros((m, CT_DIM, CT_DIM))
+            x[:, _POSITION] = z
+            x[:, _VELOCITY] = x_prior[:, _VELOCITY]
+            P[:, _POSITION[:, np.newaxis], _POSITION] = R
+            P[:, _VELOCITY[:, np.newaxis], _VELOCITY] = self._initial_velocity_P
+        else:
+            x, P = x_prior.copy(), P_prior.copy()
+            reset = [*CT_VELOCITY_INDEX, CT_OMEGA_INDEX]
+            P[:, reset, :] = 0.0
+            P[:, :, reset] = 0.0
+            x[:, _VELOCITY] = z
+            P[:, _VELOCITY[:, np.newaxis], _VELOCITY] = R
+            x[:, CT_OMEGA_INDEX] = 0.0
+        P[:, CT_OMEGA_INDEX, CT_OMEGA_INDEX] = self._initial_omega_var
+        self.x[s], self.P[s] = x, P
+        self.t_s[s] = self.last_data_t_s[s] = t
+        self.rejections[s, _KIND_COLUMN[kind]] = 0
+
+
+# --------------------------------------------------------------------------- tracker
+
+
+@dataclass(frozen=True)
+class _Pending:
+    slot: int
+    kind: Kind
+    t_s: float
+    z: FloatArray
+    R: FloatArray
+    icao: int
+    seq: int  # submission number, to keep last_outcome the outcome of the newest
+
+
+class BatchedTrackView:
+    """Read-only view of one track of a :class:`BatchedTracker` (``Track``'s inspection API).
+
+    Every read flushes the tracker's pending updates first.
+    """
+
+    def __init__(self, tracker: BatchedTracker, icao: int) -> None:
+        self._tracker = tracker
+        self.icao = icao
+
+    def __repr__(self) -> str:
+        return f"BatchedTrackView(icao={self.icao:06X})"
+
+    def _slot(self) -> int:
+        return self._tracker._slot_of(self.icao)
+
+    @property
+    def filter_name(self) -> str:
+        return BATCHED_FILTER_NAME
+
+    @property
+    def t_s(self) -> float:
+        return float(self._tracker._ukf.t_s[self._slot()])
+
+    @property
+    def last_data_t_s(self) -> float:
+        return float(self._tracker._ukf.last_data_t_s[self._slot()])
+
+    @property
+    def x(self) -> FloatArray:
+        return self._tracker._ukf.x[self._slot()].copy()
+
+    @property
+    def P(self) -> FloatArray:  # noqa: N802 (textbook letter)
+        return self._tracker._ukf.P[self._slot()].copy()
+
+    @property
+    def last_outcome(self) -> Outcome:
+        return self._tracker._last_outcome[self.icao]
+
+    @property
+    def last_mahalanobis2(self) -> float:
+        return float(self._tracker._ukf.last_mahalanobis2[self._slot()])
+
+    def predict_at(self, t_s: float) -> TrackEstimate:
+        """See ``Track.predict_at``."""
+        return self._tracker._estimates_of([self.icao], t_s)[self.icao]
+
+    def straight_at(
+        self, t_s: float
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """See ``Track.straight_at``."""
+        return self._tracker._straight_of([self.icao], t_s)[self.icao]
+
+
+class _TrackViews(Mapping[int, BatchedTrackView]):
+    def __init__(self, tracker: BatchedTracker) -> None:
+        self._tracker = tracker
+
+    def __getitem__(self, icao: int) -> BatchedTrackView:
+        if icao not in self._tracker._slots:
+            raise KeyError(icao)
+        return BatchedTrackView(self._tracker, icao)
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(list(self._tracker._slots))
+
+    def __len__(self) -> int:
+        return len(self._tracker._slots)
+
+
+class BatchedTracker(Tracker):
+    """:class:`~uav_agent.tracking.Tracker` with the "ukf" filter for all tracks at once.
+
+    Same constructor keywords and public interface as ``Tracker``, same results as
+    ``Tracker("ukf")`` to ``np.allclose`` (each track sees the same operations in the
+    same order), same counters, log messages and drop rule. ``Tracker("ukf-batched")``
+    returns one of these.
+
+    Buffering (``buffered=True``, the default): :meth:`update_position` and
+    :meth:`update_velocity` of an existing track only check and queue the measurement;
+    the queue is applied at :meth:`flush` or at any read (:meth:`drop_stale`,
+    :meth:`straight_states`, :meth:`estimates`, :attr:`counters`, :attr:`tracks`), in
+    rounds: the k-th queued measurement of every track in round k, one vectorised
+    :meth:`BatchedUkf.step` per kind. What does not depend on a filter is done at once:
+    shape errors raise, non-finite values are counted as ``rejected_invalid``, a fix of an
+    unknown aircraft starts its track (so ``icao in tracker`` and ``len`` are current), a
+    velocity without a track is kept as a hint. So the update methods return False for
+    a measurement refused at once and True otherwise ("queued or used"); the real
+    outcome of each queued measurement is in the list :meth:`flush` returns.
+    With ``buffered=False`` every update is applied at once and returns exactly what
+    ``Tracker`` returns (slower: no batching).
+
+    Args:
+        filter_name: must be "ukf-batched".
+        track_timeout_s, config, owner: as ``Tracker``.
+        buffered: queue updates until the next read (see above).
+    """
+
+    def __init__(
+        self,
+        filter_name: str = BATCHED_FILTER_NAME,
+        track_timeout_s: float = 10.0,
+        *,
+        config: TrackingConfig | None = None,
+        owner: str = "",
+        buffered: bool = True,
+    ) -> None:
+        # Tracker.__init__ is not called: it builds the per-track dict this class replaces.
+        if filter_name != BATCHED_FILTER_NAME:
+            raise ValueError(
+                f"unknown filter_name {filter_name!r} for BatchedTracker; "
+                f"allowed: {BATCHED_FILTER_NAME!r}"
+            )
+        _check_positive("track_timeout_s", track_timeout_s)
+        self._filter_name = filter_name
+        self._track_timeout_s = float(track_timeout_s)
+        self._config = config if config is not None else TrackingConfig()
+        self._owner = owner
+        self._buffered = bool(buffered)
+        self._ukf = BatchedUkf(self._config)
+        self._slots: dict[int, int] = {}  # icao -> slot, in the order the tracks started
+        self._last_outcome: dict[int, Outcome] = {}
+        self._last_seq: dict[int, int] = {}  # icao -> seq of the outcome in _last_outcome
+        self._seq = 0
+        self._pending: list[_Pending] = []
+        self._velocity_hints: dict[int, VelocityFix] = {}
+        self._counters: dict[str, int] = dict.fromkeys(COUNTER_KEYS, 0)
+        self._position_R = self._config.position_R
+        self._velocity_R = self._config.velocity_R
+        self._accel_diag = np.diag(
+            [
+                self._config.accel_psd_m2ps3,
+                self._config.accel_psd_m2ps3,
+                self._config.vertical_accel_psd_m2ps3,
+            ]
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"BatchedTracker(track_timeout_s={self._track_timeout_s!r}, "
+            f"owner={self._owner!r}, tracks={len(self._slots)}, pending={len(self._pending)})"
+        )
+
+    @property
+    def buffered(self) -> bool:
+        return self._buffered
+
+    @property
+    def filter_bank(self) -> BatchedUkf:
+        """The arrays behind the tracks, for inspection only (do not mutate them)."""
+        self.flush()
+        return self._ukf
+
+    @property
+    def tracks(self) -> Mapping[int, BatchedTrackView]:  # type: ignore[override]
+        """Read-only views of the live tracks (``Track``'s inspection properties)."""
+        self.flush()
+        return _TrackViews(self)
+
+    @property
+    def counters(self) -> dict[str, int]:
+        """A copy of the update counters (after applying the pending updates)."""
+        self.flush()
+        return dict(self._counters)
+
+    @property
+    def pending(self) -> int:
+        """Number of queued measurements."""
+        return len(self._pending)
+
+    def __len__(self) -> int:
+        return len(self._slots)
+
+    def __contains__(self, icao: object) -> bool:
+        return icao in self._slots
+
+    def _slot_of(self, icao: int) -> int:
+        self.flush()
+        return self._slots[icao]
+
+    # --------------------------------------------------------------------- updates
+
+    def update_position(
+        self, icao: int, t_s: float, p_m: ArrayLike, R: ArrayLike | None = None
+    ) -> bool:
+        """Feed a decoded position fix (3,) ENU m at ``t_s``; a new ICAO starts a track.
+
+        Returns False when refused at once (non-finite); otherwise True when buffered,
+        or whether the fix was used when not buffered (see the class docstring).
+        """
+        icao = _check_icao(icao)
+        z = _vector3("p_m", p_m)
+        if icao in self._slots:
+            return self._submit(icao, Kind.POSITION, t_s, z, R, self._position_R)
+        if not _is_finite(t_s, z) or (R is not None and not _is_finite(R)):
+            self._count(Kind.POSITION, Outcome.REJECTED_INVALID)
+            return False
+        R_z = _covariance3("R", R, self._position_R)
+        hint = self._velocity_hints.pop(icao, None)
+        if hint is not None and abs(t_s - hint.t_s) > self._track_timeout_s:
+            hint = None
+        early_hint = hint if hint is not None and hint.t_s <= t_s else None
+        if early_hint is not None:
+            age_s = t_s - early_hint.t_s
+            v_mean = early_hint.v_mps
+            R_v = early_hint.R if early_hint.R is not None else self._velocity_R
+            v_P = R_v + age_s * self._accel_diag
+        else:
+            v_mean, v_P = np.zeros(3), self._config.initial_velocity_P
+        self._slots[icao] = self._ukf.add_from_fix(float(t_s), z, R_z, v_mean, v_P)
+        self._last_outcome[icao] = Outcome.CREATED
+        self._last_seq[icao] = self._seq
+        self._count(Kind.POSITION, Outcome.CREATED)
+        logger.debug("%s: new %s track %06X at t_s=%.3f", self._owner, self._filter_name, icao, t_s)
+        if hint is not None and early_hint is None:
+            self.update_velocity(icao, hint.t_s, hint.v_mps, hint.R)
+        return True
+
+    def update_velocity(
+        self, icao: int, t_s: float, v_mps: ArrayLike, R: ArrayLike | None = None
+    ) -> bool:
+        """Feed a decoded velocity (3,) ENU m/s at ``t_s``.
+
+        Without a track yet the newest velocity is kept to initialise the track at its
+        first position fix, and False is returned (counted as ``velocity_no_track``).
+        Otherwise as :meth:`update_position`.
+        """
+        icao = _check_icao(icao)
+        v = _vector3("v_mps", v_mps)
+        if icao in self._slots:
+            return self._submit(icao, Kind.VELOCITY, t_s, v, R, self._velocity_R)
+        R_v = None if R is None else _covariance3("R", R, self._velocity_R)
+        if not _is_finite(t_s, v) or (R_v is not None and not _is_finite(R_v)):
+            self._count(Kind.VELOCITY, Outcome.REJECTED_INVALID)
+            return False
+        old = self._velocity_hints.get(icao)
+        if old is None or t_s >= old.t_s:
+            self._velocity_hints[icao] = VelocityFix(float(t_s), v, R_v)
+        self._count(Kind.VELOCITY, Outcome.NO_TRACK)
+        return False
+
+    def _submit(
+        self,
+        icao: int,
+        kind: Kind,
+        t_s: float,
+        z: FloatArray,
+        R: ArrayLike | None,
+        default_R: FloatArray,
+    ) -> bool:
+        R_z = _covariance3("R", R, default_R)
+        self._seq += 1
+        if not _is_finite(t_s, z, R_z):
+            self._last_outcome[icao] = Outcome.REJECTED_INVALID
+            self._last_seq[icao] = self._seq
+            self._count(kind, Outcome.REJECTED_INVALID)
+            logger.debug(
+                "%s %06X: %s rejected, non-finite t_s=%r z=%r", self._owner, icao, kind, t_s, z
+            )
+            return False
+        self._pending.append(_Pending(self._slots[icao], kind, float(t_s), z, R_z, icao, self._seq))
+        if self._buffered:
+            return True
+        return self.flush()[-1] in (Outcome.ACCEPTED, Outcome.REINITIALISED)
+
+    def flush(self) -> list[Outcome]:
+        """Apply the queued measurements; return their outcomes in the order they came."""
+        pending, self._pending = self._pending, []
+        if not pending:
+            return []
+        rounds: list[dict[Kind, list[int]]] = []
+        seen: dict[int, int] = {}
+        for i, op in enumerate(pending):
+            k = seen.get(op.slot, 0)
+            seen[op.slot] = k + 1
+            if k == len(rounds):
+                rounds.append({Kind.POSITION: [], Kind.VELOCITY: []})
+            rounds[k][op.kind].append(i)
+        outcomes: list[Outcome] = [Outcome.ACCEPTED] * len(pending)
+        for by_kind in rounds:
+            for kind, members in by_kind.items():
+                if not members:
+                    continue
+                ops = [pending[i] for i in members]
+                codes = self._ukf.step(
+                    [op.slot for op in ops],
+                    [op.t_s for op in ops],
+                    np.array([op.z for op in ops]),
+                    np.array([op.R for op in ops]),
+                    kind,
+                )
+                for i, op, code in zip(members, ops, codes.tolist(), strict=True):
+                    outcome = STEP_OUTCOMES[code]
+                    outcomes[i] = outcome
+                    if op.seq > self._last_seq[op.icao]:
+                        self._last_outcome[op.icao] = outcome
+                        self._last_seq[op.icao] = op.seq
+                    self._count(kind, outcome)
+                    if code != _ACCEPTED:
+                        self._log_outcome(op, outcome)
+        return outcomes
+
+    def _log_outcome(self, op: _Pending, outcome: Outcome) -> None:
+        label = f"{self._owner} {op.icao:06X}".strip()
+        if outcome is Outcome.REINITIALISED:
+            logger.info(
+                "%s: track re-initialised from a %s fix at t_s=%.3f after %d rejections in a row",
+                label,
+                op.kind,
+                op.t_s,
+                self._config.max_consecutive_rejections,
+            )
+        elif logger.isEnabledFor(logging.DEBUG):
+            if outcome is Outcome.REJECTED_GATE:
+                d2 = float(self._ukf.last_mahalanobis2[op.slot])
+                logger.debug(
+                    "%s: %s rejected by the gate at t_s=%.3f: d2=%.1f > %.1f",
+                    label,
+                    op.kind,
+                    op.t_s,
+                    d2,
+                    self._ukf.gate_threshold,
+                )
+            else:
+                logger.debug(
+                    "%s: %s rejected, t_s=%.3f is older than the track (%.3f)",
+                    label,
+                    op.kind,
+                    op.t_s,
+                    float(self._ukf.t_s[op.slot]),
+                )
+
+    # ----------------------------------------------------------------------- reads
+
+    def drop_stale(self, t_s: float) -> list[int]:
+        """Drop tracks silent for more than ``track_timeout_s`` at ``t_s``; return their ICAOs.
+
+        Velocity frames of aircraft without a track are forgotten after the same time.
+        """
+        self.flush()
+        dropped: list[int] = []
+        if self._slots:
+            icaos = list(self._slots)
+            slots = np.fromiter(self._slots.values(), dtype=np.intp, count=len(icaos))
+            stale = (t_s - self._ukf.last_data_t_s[slots]) > self._track_timeout_s
+            if stale.any():
+                dropped = [icao for icao, s in zip(icaos, stale.tolist(), strict=True) if s]
+                self._ukf.remove([self._slots.pop(icao) for icao in dropped])
+                for icao in dropped:
+                    del self._last_outcome[icao], self._last_seq[icao]
+                    logger.info(
+                        "%s: track %06X dropped at t_s=%.3f (timeout)", self._owner, icao, t_s
+                    )
+        self._counters["tracks_dropped"] += len(dropped)
+        for icao in [
+            i for i, h in self._velocity_hints.items() if t_s - h.t_s > self._track_timeout_s
+        ]:
+            del self._velocity_hints[icao]
+        return dropped
+
+    def straight_states(
+        self, t_s: float
+    ) -> dict[int, tuple[tuple[float, float, float], tuple[float, float, float]]]:
+        """Every live track's (position, velocity) at ``t_s``, see ``Track.straight_at``."""
+        self.flush()
+        return self._straight_of(list(self._slots), t_s)
+
+    def estimates(self, t_s: float) -> dict[int, TrackEstimate]:
+        """Every live track predicted to ``t_s`` (the filters are not changed)."""
+        self.flush()
+        return self._estimates_of(list(self._slots), t_s)
+
+    def _slot_array(self, icaos: list[int]) -> IntArray:
+        return np.fromiter((self._slots[i] for i in icaos), dtype=np.intp, count=len(icaos))
+
+    def _straight_of(
+        self, icaos: list[int], t_s: float
+    ) -> dict[int, tuple[tuple[float, float, float], tuple[float, float, float]]]:
+        self.flush()
+        if not icaos:
+            return {}
+        slots = self._slot_array(icaos)
+        x = self._ukf.x[slots]
+        v = x[:, _VELOCITY]
+        p = x[:, _POSITION] + v * (t_s - self._ukf.t_s[slots])[:, np.newaxis]
+        return {
+            icao: (tuple(pi), tuple(vi))
+            for icao, pi, vi in zip(icaos, p.tolist(), v.tolist(), strict=True)
+        }
+
+    def _estimates_of(self, icaos: list[int], t_s: float) -> dict[int, TrackEstimate]:
+        self.flush()
+        if not icaos:
+            return {}
+        x, P = self._ukf.peek(self._slot_array(icaos), t_s)
+        P6 = P[:, _ESTIMATE[:, np.newaxis], _ESTIMATE]
+        out: dict[int, TrackEstimate] = {}
+        for i, icao in enumerate(icaos):
+            v = x[i, _VELOCITY]
+            out[icao] = TrackEstimate(
+                t_s=float(t_s),
+                p_m=x[i, _POSITION],
+                v_mps=v,
+                P=P6[i],
+                track_rad=float(math.atan2(v[0], v[1]) % (2.0 * math.pi)),
+                gs_mps=float(math.hypot(v[0], v[1])),
+                turn_rate_radps=float(x[i, CT_OMEGA_INDEX]),
+            )
+        return out
