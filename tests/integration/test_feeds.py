@@ -293,7 +293,7 @@ def recorded_ghost(tmp_path_factory) -> tuple[Path, Path, str]:
     assert proc.returncode == 0, proc.stderr
     sc = json.loads((out / "scenario.json").read_text())
     ghost_icao = sc["intruders"][0]["icao"]
-    lines = [ln for ln in (out / "adsb.log").read_text().splitlines() if ln[13:19] == ghost_icao]
+    lines = [ln for ln in (out / "adsb.log").read_text().splitlines() if ln[15:21] == ghost_icao]
     assert len(lines) > 300
     recording = tmp / "ghost.avr"
     recording.write_text("\n".join(lines) + "\n")
