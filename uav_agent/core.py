@@ -33,7 +33,7 @@ from broadcaster.geo import GeoOrigin
 from broadcaster.schedule import SquitterSchedule
 from uav_agent.guidance import Guidance, GuidanceConfig, Intruder
 from uav_agent.kinematics import Limits, UavState, heading_of, step_toward
-from uav_agent.reception import PositionReport, Receiver, VelocityReport
+from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
 from uav_agent.tracking import Tracker
 
 __all__ = ["AgentConfig", "AgentCore", "OutFrame", "StepOutput"]
@@ -254,6 +254,17 @@ class AgentCore:
 
     # ---------------------------------------------------------------- helpers
     def _ingest(self, t_s: float, events: list[dict[str, Any]]) -> None:
+        # Where the own ship is and its protected zone: the receiver's ghost test.
+        self.receiver.set_own_ship(
+            OwnShip(
+                t_s,
+                self.state.x_m,
+                self.state.y_m,
+                self.state.alt_m,
+                self.config.guidance.radius_m,
+                self.config.guidance.vertical_m,
+            )
+        )
         held: list[_Heard] = []
         while self._inbox and self._inbox[0].arrival_s <= t_s + 1e-9:
             heard = heapq.heappop(self._inbox)

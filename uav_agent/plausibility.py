@@ -153,13 +153,16 @@ class FittedVelocity:
     """Least-squares constant-velocity fit to a few fixes.
 
     vx_mps, vy_mps: the slope; t_mean_s: the time it belongs to (the mean fix
-    time); sigma_mps: its standard error per axis, from the fit residuals.
+    time); sigma_mps: its standard error per axis, from the fit residuals;
+    scatter_m: the residuals' standard deviation per axis (position noise,
+    plus the bend of a turn).
     """
 
     vx_mps: float
     vy_mps: float
     t_mean_s: float
     sigma_mps: float
+    scatter_m: float
 
 
 @dataclass(frozen=True)
@@ -177,11 +180,19 @@ class PlausibilityConfig:
     max_lateral_accel_mps2: turn (centripetal) acceleration, 3 g: 34 deg/s at
         50 m/s, 8.9 deg/s at 194 m/s.
     manoeuvre_accel_mps2: what a real aircraft sustains for seconds (a UAV:
-        3 deg/s at 60 m/s plus 2 m/s^2 is 3.7); allowance of the velocity fit.
+        3 deg/s at 60 m/s plus 2 m/s^2 is 3.7): the allowance of the velocity
+        fit, and the only acceleration a suspect address is granted.
     velocity_tolerance_mps: quantisation of two velocity reports (1 kt per
         axis; 4 kt supersonic) and timing.
-    position_tolerance_m: dead-reckoning tolerance: two fixes with 30 m of
-        noise per axis each are more than 200 m apart once in ~10^5.
+    position_tolerance_m: dead-reckoning tolerance before the aircraft has a
+        position history: two fixes with 30 m of noise per axis each are more
+        than 200 m apart once in ~10^5.
+    position_floor_m, position_sigmas: with a history, the tolerance is
+        position_sigmas * sqrt(2) times the scatter of its recent fixes about
+        a straight line, at least position_floor_m (50 m: CPR steps and
+        timing; 8 sigmas: a false alarm less than once in 10^6 even when the
+        scatter is underestimated by 30 %).
+    noise_lag_s: the scatter is measured on fixes at least this old.
     dead_reckoning_window_s: the long dead-reckoning baseline.
     velocity_memory_s: an older velocity report is not compared with a new one.
     anchor_window_s, anchor_min_fixes, anchor_min_span_s, anchor_max_age_s:
@@ -196,8 +207,6 @@ class PlausibilityConfig:
     confirm_fixes: consistent fixes needed to re-acquire a suspect address.
     warmup_s: the time, from the first own-ship position, during which every
         aircraft heard is simply "new" (the receiver has just switched on).
-    velocity_reinit_rejections: jumpy velocities in a row that are accepted
-        without a position history.
     hint_age_s: a velocity report this recent starts the track with the first
         fix (the tracker's velocity hint): the first fix checks it.
     """
@@ -212,6 +221,9 @@ class PlausibilityConfig:
     manoeuvre_accel_mps2: float = 5.0
     velocity_tolerance_mps: float = 3.0
     position_tolerance_m: float = 200.0
+    position_floor_m: float = 50.0
+    position_sigmas: float = 8.0
+    noise_lag_s: float = 2.0
     dead_reckoning_window_s: float = 8.0
     velocity_memory_s: float = 5.0
     anchor_window_s: float = 6.0
@@ -226,7 +238,6 @@ class PlausibilityConfig:
     hold_down_s: float = 60.0
     confirm_fixes: int = 3
     warmup_s: float = 10.0
-    velocity_reinit_rejections: int = 3
     hint_age_s: float = 10.0
 
     def __post_init__(self) -> None:
@@ -235,7 +246,7 @@ class PlausibilityConfig:
                 continue
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name}: {value!r} must be a finite number >= 0")
-        for name in ("anchor_min_fixes", "confirm_fixes", "velocity_reinit_rejections"):
+        for name in ("anchor_min_fixes", "confirm_fixes"):
             if getattr(self, name) < 1 or int(getattr(self, name)) != getattr(self, name):
                 raise ValueError(f"{name}: {getattr(self, name)!r} must be an integer >= 1")
         if self.anchor_min_fixes < 3:
@@ -270,24 +281,32 @@ def velocity_limit_violation(v: Velocity, config: PlausibilityConfig) -> str:
     return ""
 
 
-def velocity_change_violation(prev: Velocity, new: Velocity, config: PlausibilityConfig) -> str:
+def velocity_change_violation(
+    prev: Velocity, new: Velocity, config: PlausibilityConfig, *, sustained: bool = False
+) -> str:
     """ "" or the reason why `new` cannot follow `prev`: its speed changed faster
     than max_accel_mps2 ("implausible_accel") or its direction with a lateral
-    acceleration above max_lateral_accel_mps2 ("implausible_turn")."""
+    acceleration above max_lateral_accel_mps2 ("implausible_turn").
+
+    sustained: hold the change to manoeuvre_accel_mps2 instead (what a normal
+    aircraft does; used for a suspect address).
+    """
     dt_s = max(new.t_s - prev.t_s, 0.0)
     tol = config.velocity_tolerance_mps
+    along_max = config.manoeuvre_accel_mps2 if sustained else config.max_accel_mps2
+    across_max = config.manoeuvre_accel_mps2 if sustained else config.max_lateral_accel_mps2
     dvx, dvy = new.vx_mps - prev.vx_mps, new.vy_mps - prev.vy_mps
     speed = math.hypot(prev.vx_mps, prev.vy_mps)
     if speed < 5.0:  # no direction to turn from: any change is an acceleration
-        if math.hypot(dvx, dvy) > config.max_total_accel_mps2 * dt_s + tol:
+        if math.hypot(dvx, dvy) > math.hypot(along_max, across_max) * dt_s + tol:
             return "implausible_accel"
         return ""
     ux, uy = prev.vx_mps / speed, prev.vy_mps / speed
     along = dvx * ux + dvy * uy
     across = abs(dvx * uy - dvy * ux)
-    if across > config.max_lateral_accel_mps2 * dt_s + tol:
+    if across > across_max * dt_s + tol:
         return "implausible_turn"
-    if abs(along) > config.max_accel_mps2 * dt_s + tol:
+    if abs(along) > along_max * dt_s + tol:
         return "implausible_accel"
     return ""
 
@@ -316,19 +335,20 @@ def fit_velocity(fixes: Iterable[Fix]) -> FittedVelocity | None:
         rx = f.x_m - x_mean - vx * dt
         ry = f.y_m - y_mean - vy * dt
         ss += rx * rx + ry * ry
-    sigma_pos = math.sqrt(ss / (2 * (n - 2))) if n > 2 else 0.0
-    return FittedVelocity(vx, vy, t_mean, sigma_pos / math.sqrt(stt))
+    scatter = math.sqrt(ss / (2 * (n - 2)))
+    return FittedVelocity(vx, vy, t_mean, scatter / math.sqrt(stt), scatter)
 
 
-def velocity_mismatch(fit: FittedVelocity, v: Velocity, config: PlausibilityConfig) -> bool:
+def velocity_mismatch(
+    fit: FittedVelocity, v: Velocity, config: PlausibilityConfig, *, with_fit_error: bool = True
+) -> bool:
     """True if the reported velocity `v` disagrees with the velocity fitted to the
-    positions. Allowed: quantisation, the fit's own error, and what a
-    manoeuvring aircraft changes between the fit's mean time and `v`."""
-    tol = (
-        config.velocity_tolerance_mps
-        + config.manoeuvre_accel_mps2 * abs(v.t_s - fit.t_mean_s)
-        + config.anchor_sigmas * fit.sigma_mps
-    )
+    positions. Allowed: quantisation, what a manoeuvring aircraft changes
+    between the fit's mean time and `v`, and (with_fit_error) the fit's own
+    standard error times anchor_sigmas."""
+    tol = config.velocity_tolerance_mps + config.manoeuvre_accel_mps2 * abs(v.t_s - fit.t_mean_s)
+    if with_fit_error:
+        tol += config.anchor_sigmas * fit.sigma_mps
     return math.hypot(v.vx_mps - fit.vx_mps, v.vy_mps - fit.vy_mps) > tol
 
 
@@ -410,6 +430,8 @@ class _Stream:
     fixes: deque[Fix]
     start_t_s: float
     count: int = 1
+    fit: tuple[int, FittedVelocity | None] = (0, None)  # (count when fitted, fit)
+    noise: tuple[int, float | None] = (0, None)  # (count when estimated, scatter_m)
 
     @classmethod
     def start(cls, fix: Fix, maxlen: int) -> _Stream:
@@ -439,7 +461,6 @@ class _State:
     primary: _Stream | None = None
     candidate: _Stream | None = None
     velocities: deque[Velocity] = field(default_factory=lambda: deque(maxlen=48))
-    velocity_rejections: int = 0
 
 
 @dataclass
@@ -525,7 +546,9 @@ class TrafficPlausibility:
 
         c = self.config
         last = primary.last
-        violation = fix_step_violation(last, fix, c) or self._dead_reckoning(st, primary, fix)
+        violation = fix_step_violation(last, fix, c) or self._dead_reckoning(
+            st, primary, fix, sustained=active
+        )
         stale = fix.t_s - last.t_s > c.stale_s
         if not violation and not (stale and active):
             primary.add(fix)
@@ -594,7 +617,6 @@ class TrafficPlausibility:
             return "ghost"
         st.primary, st.candidate = st.candidate, None
         st.velocities.clear()
-        st.velocity_rejections = 0
         self._suspicions.pop(icao, None)
         return ""
 
@@ -616,11 +638,21 @@ class TrafficPlausibility:
         st.candidate = _Stream.start(fix, self._history_len)
         return False, ""
 
-    def _dead_reckoning(self, st: _State, primary: _Stream, fix: Fix) -> str:
-        """ "position_jump" if `fix` is off the path of its own velocity reports."""
+    def _dead_reckoning(self, st: _State, primary: _Stream, fix: Fix, *, sustained: bool) -> str:
+        """ "position_jump" if `fix` is off the path of its own velocity reports.
+
+        The path may bend with max_total_accel_mps2 (manoeuvre_accel_mps2 for a
+        suspect address: it is granted what a normal aircraft does, no more).
+        """
         if not st.velocities:
             return ""
         c = self.config
+        scatter_m = self._scatter(primary)
+        if scatter_m is None:
+            tol_m = c.position_tolerance_m
+        else:
+            tol_m = max(c.position_floor_m, c.position_sigmas * math.sqrt(2.0) * scatter_m)
+        accel = c.manoeuvre_accel_mps2 if sustained else c.max_total_accel_mps2
         starts = [primary.last]
         window = primary.recent(fix.t_s - c.dead_reckoning_window_s)
         if window and window[0] is not primary.last:
@@ -630,15 +662,44 @@ class TrafficPlausibility:
             if moved is None:
                 return ""
             x, y, stray_s2 = moved
-            dt_s = fix.t_s - start.t_s
-            tol = (
-                c.position_tolerance_m
-                + c.velocity_tolerance_mps * dt_s
-                + c.max_total_accel_mps2 * stray_s2
-            )
+            tol = tol_m + c.velocity_tolerance_mps * (fix.t_s - start.t_s) + accel * stray_s2
             if math.hypot(fix.x_m - x, fix.y_m - y) > tol:
                 return "position_jump"
         return ""
+
+    def _scatter(self, primary: _Stream) -> float | None:
+        """The position scatter of the primary's fixes, from a window that ends
+        noise_lag_s before its newest fix (cached per fix): a drift that slipped
+        through the tolerance must not widen the tolerance it is judged by."""
+        count, scatter = primary.noise
+        if count == primary.count:
+            return scatter
+        c = self.config
+        end_s = primary.last.t_s - c.noise_lag_s
+        window = [f for f in primary.recent(end_s - c.anchor_window_s) if f.t_s <= end_s]
+        scatter = None
+        if len(window) >= c.anchor_min_fixes and (
+            window[-1].t_s - window[0].t_s >= c.anchor_min_span_s
+        ):
+            fit = fit_velocity(window)
+            scatter = None if fit is None else fit.scatter_m
+        primary.noise = (primary.count, scatter)
+        return scatter
+
+    def _fit(self, primary: _Stream) -> FittedVelocity | None:
+        """The straight-line fit to the primary's last anchor_window_s (cached per fix)."""
+        count, fit = primary.fit
+        if count == primary.count:
+            return fit
+        c = self.config
+        window = primary.recent(primary.last.t_s - c.anchor_window_s)
+        fit = None
+        if len(window) >= c.anchor_min_fixes and (
+            window[-1].t_s - window[0].t_s >= c.anchor_min_span_s
+        ):
+            fit = fit_velocity(window)
+        primary.fit = (primary.count, fit)
+        return fit
 
     def _mark(self, icao: int, t_s: float, *, ghost: bool = False) -> None:
         until = t_s + self.config.hold_down_s
@@ -674,31 +735,21 @@ class TrafficPlausibility:
             return limit
         prev = st.velocities[-1] if st.velocities else None
         change = ""
-        if prev is not None and v.t_s - prev.t_s <= c.velocity_memory_s:
-            change = velocity_change_violation(prev, v, c)
-        fit = self._anchor(primary, v.t_s) if primary is not None else None
-        if fit is not None:
-            if velocity_mismatch(fit, v, c):
-                st.velocity_rejections += 1
-                return change or "velocity_mismatch"
-            # The positions agree with this velocity: the one it jumped from was wrong.
-        elif change:
-            st.velocity_rejections += 1
-            if active or st.velocity_rejections < c.velocity_reinit_rejections:
-                return change
-        st.velocity_rejections = 0
+        if prev is not None and (active or v.t_s - prev.t_s <= c.velocity_memory_s):
+            change = velocity_change_violation(prev, v, c, sustained=active)
+        fit = self._fit(primary) if v.t_s - primary.last.t_s <= c.anchor_max_age_s else None
+        if fit is not None and velocity_mismatch(fit, v, c):
+            self._mark(icao, v.t_s)
+            return change or "velocity_mismatch"
+        if change and (
+            fit is None or (active and velocity_mismatch(fit, v, c, with_fit_error=False))
+        ):
+            # Unless the positions vouch for it (then the velocity it jumped from
+            # was the wrong one; a suspect address needs a tight fit), a jump is refused.
+            self._mark(icao, v.t_s)
+            return change
         st.velocities.append(v)
         return ""
-
-    def _anchor(self, primary: _Stream, t_s: float) -> FittedVelocity | None:
-        c = self.config
-        last = primary.last
-        if t_s - last.t_s > c.anchor_max_age_s:
-            return None
-        window = primary.recent(last.t_s - c.anchor_window_s)
-        if len(window) < c.anchor_min_fixes or window[-1].t_s - window[0].t_s < c.anchor_min_span_s:
-            return None
-        return fit_velocity(window)
 
     def __len__(self) -> int:
         return len(self._states)
