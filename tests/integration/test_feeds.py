@@ -390,6 +390,74 @@ def test_replay_sends_every_frame_in_order_to_zenoh_and_to_the_feed(recorded_gho
     assert [m.counter for m in msgs] == [round(f.t_s * 12e6) for f in frames]
 
 
+def test_ingest_republishes_a_live_beast_feed_stamped_with_the_run_s_clock():
+    """A "receiver" (our feed server on a free port) and a stand-in run that transmits
+    a frame every 20 ms with a simulated clock at 1x; the ingest reads the receiver."""
+    from broadcaster.adsb import encode_identification
+    from broadcaster.feed_server import FeedServer, FeedSettings
+
+    zport = free_port()
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"peer"')
+    conf.insert_json5("listen/endpoints", json.dumps([f"tcp/127.0.0.1:{zport}"]))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    real = encode_identification(0x4840D6, "KLM1023")
+    broken = real[:-1] + bytes([real[-1] ^ 0x10])
+    short = bytes.fromhex("5D4840D6EA1F30")  # DF11: valid Mode S, not ADS-B
+    run_frame = encode_identification(0xAAAAAA, "RUN")
+    got: list[tuple[float, FrameMeta]] = []
+    t0 = time.monotonic()
+    with (
+        FeedServer(FeedSettings(ports={"beast": 0}, epoch_s=0.0)) as receiver,
+        zenoh.open(conf) as session,
+    ):
+        sub = session.declare_subscriber(
+            "uavsim/live/air/adsb/4840D6",
+            lambda s: got.append(
+                (time.monotonic() - t0, FrameMeta.unpack(s.attachment.to_bytes()))
+            ),
+        )
+        stop = threading.Event()
+
+        def transmit() -> None:
+            i = 0
+            while not stop.wait(0.02):
+                meta = FrameMeta(time.monotonic() - t0, i, -1)
+                session.put("uavsim/live/air/adsb/AAAAAA", run_frame, attachment=meta.pack())
+                i += 1
+
+        clock = threading.Thread(target=transmit, daemon=True)
+        clock.start()
+        host, port = receiver.addresses["beast"]
+        ingest = subprocess.Popen(
+            uavsim("ingest", "--beast", f"{host}:{port}", "--run", "live", "--idle-exit-s", "1",
+                   "--mode", "peer", "--connect", f"tcp/127.0.0.1:{zport}",
+                   "--no-multicast-scouting"),
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        deadline = time.monotonic() + 30
+        while receiver.client_count < 1 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)  # its Zenoh session has had time to hear the run
+        for i in range(50):
+            receiver.publish(float(i), real)
+            if i == 10:
+                receiver.publish(10.5, broken)
+                receiver.publish(10.6, short)
+            time.sleep(0.02)
+        while len(got) < 50 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        stop.set()  # the run goes silent: the ingest stops by itself
+        _, err = ingest.communicate(timeout=30)
+        sub.undeclare()
+    assert ingest.returncode == 0, err
+    assert "50 frames published (1 addresses), 1 bad, 1 skipped (not ADS-B)" in err
+    assert [m.seq for _, m in got] == list(range(50))
+    # stamped with the run's clock when heard (1x here), not with the receiver's counter
+    assert all(abs(m.t_sent_s - heard_s) < 0.5 for heard_s, m in got)
+    assert all(m.step == -1 for _, m in got)
+
+
 # --------------------------------------------------------------------------- bad input
 
 
