@@ -58,11 +58,11 @@ API:
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
-from typing import Final, Literal, cast
+from typing import Final, Literal, NamedTuple, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -149,6 +149,7 @@ def merwe_weights(
 
 _LAMBDA, WM, WC = merwe_weights(CT_DIM, UKF_ALPHA, UKF_BETA, UKF_KAPPA)
 _WC_COLUMN: Final = WC[:, np.newaxis]
+_WC_OUTER: Final = WC[:, np.newaxis, np.newaxis]
 
 
 def chi2_3dof_quantile(probability: float) -> float:
@@ -294,25 +295,41 @@ def ct_transition_per_track(
     return out
 
 
+def _flat(pairs: Sequence[tuple[int, int]]) -> IntArray:
+    return np.array([i * CT_DIM + j for i, j in pairs], dtype=np.intp)
+
+
+# Where each term of ct_process_noise goes in a flattened Q (7*7), per power of |dt|.
+_Q_T3: Final = _flat([(0, 0), (1, 1), (5, 5)])
+_Q_T2: Final = _flat([(0, 2), (2, 0), (1, 3), (3, 1), (5, 6), (6, 5)])
+_Q_T1: Final = _flat([(2, 2), (3, 3), (6, 6), (CT_OMEGA_INDEX, CT_OMEGA_INDEX)])
+
+
+@functools.cache
+def _q_psds(config: TrackingConfig) -> tuple[FloatArray, FloatArray, FloatArray]:
+    a, v = config.accel_psd_m2ps3, config.vertical_accel_psd_m2ps3
+    return (
+        np.array([a, a, v]),
+        np.array([a, a, a, a, v, v]),
+        np.array([a, a, v, config.turn_rate_psd_rad2ps3]),
+    )
+
+
 def ct_process_noise_per_track(dt_s: FloatArray, config: TrackingConfig) -> FloatArray:
     """Process noise Q (m, 7, 7) over ``dt_s`` (m,): ``ct_process_noise`` per track."""
     t = np.abs(np.asarray(dt_s, dtype=float))
     # Python's float ** k (C pow, as in ct_process_noise) and numpy's t ** k differ in
     # the last bit for a few % of values; two lists of m floats cost a few us.
     t_list = t.tolist()
-    t2 = np.array([v**2 for v in t_list])
-    t3 = np.array([v**3 for v in t_list])
-    Q = np.zeros((t.shape[0], CT_DIM, CT_DIM))
-    for pos, vel, psd in (
-        (0, 2, config.accel_psd_m2ps3),
-        (1, 3, config.accel_psd_m2ps3),
-        (5, 6, config.vertical_accel_psd_m2ps3),
-    ):
-        Q[:, pos, pos] = psd * t3 / 3.0
-        Q[:, pos, vel] = Q[:, vel, pos] = psd * t2 / 2.0
-        Q[:, vel, vel] = psd * t
-    Q[:, CT_OMEGA_INDEX, CT_OMEGA_INDEX] = config.turn_rate_psd_rad2ps3 * t
-    return Q
+    t2 = np.array([v**2 for v in t_list])[:, np.newaxis]
+    t3 = np.array([v**3 for v in t_list])[:, np.newaxis]
+    psd3, psd2, psd1 = _q_psds(config)
+    Q = np.zeros((t.shape[0], CT_DIM * CT_DIM))
+    # The same operations as ct_process_noise: psd * t**3 / 3.0, psd * t**2 / 2.0, psd * t.
+    Q[:, _Q_T3] = psd3 * t3 / 3.0
+    Q[:, _Q_T2] = psd2 * t2 / 2.0
+    Q[:, _Q_T1] = psd1 * t[:, np.newaxis]
+    return Q.reshape(-1, CT_DIM, CT_DIM)
 
 
 def ukf_predict(
@@ -350,10 +367,9 @@ def ukf_update(
     SI = np.linalg.inv(S)
     dx = sigmas_f - x[:, np.newaxis, :]
     dz = sigmas_h - zp[:, np.newaxis, :]
-    # filterpy's cross_variance: Pxz += Wc[i] * outer(dx_i, dz_i), in order of i.
-    Pxz = np.zeros((x.shape[0], CT_DIM, dz.shape[-1]))
-    for i in range(N_SIGMAS):
-        Pxz += WC[i] * (dx[:, i, :, np.newaxis] * dz[:, i, np.newaxis, :])
+    # filterpy's cross_variance: Pxz += Wc[i] * outer(dx_i, dz_i), in order of i; a sum
+    # over a non-innermost axis adds in that order too (no pairwise summation).
+    Pxz = (_WC_OUTER * (dx[:, :, :, np.newaxis] * dz[:, :, np.newaxis, :])).sum(axis=1)
     K = Pxz @ SI
     y = z - zp
     x_new = x + (K @ y[..., np.newaxis])[..., 0]
@@ -538,6 +554,13 @@ class BatchedUkf:
         t_all = np.broadcast_to(np.asarray(t_s, dtype=float), (m,))
         z_all = np.asarray(z, dtype=float).reshape(m, 3)
         R_all = np.broadcast_to(np.asarray(R, dtype=float), (m, 3, 3))
+        return self._step(s_all, t_all, z_all, R_all, kind)
+
+    def _step(
+        self, s_all: IntArray, t_all: FloatArray, z_all: FloatArray, R_all: FloatArray, kind: Kind
+    ) -> IntArray:
+        """:meth:`step` on checked arrays: slots (m,) unique, t (m,), z (m, 3), R (m, 3, 3)."""
+        m = s_all.size
         codes = np.full(m, _ACCEPTED, dtype=np.intp)
         in_order = t_all >= self.t_s[s_all]
         codes[~in_order] = _REJECTED_OUT_OF_ORDER
@@ -623,8 +646,7 @@ class BatchedUkf:
 # --------------------------------------------------------------------------- tracker
 
 
-@dataclass(frozen=True)
-class _Pending:
+class _Pending(NamedTuple):
     slot: int
     kind: Kind
     t_s: float
@@ -887,7 +909,12 @@ class BatchedTracker(Tracker):
     ) -> bool:
         R_z = _covariance3("R", R, default_R)
         self._seq += 1
-        if not _is_finite(t_s, z, R_z):
+        # _is_finite costs ~20 us; the default R is finite, three floats are cheap.
+        if not (
+            math.isfinite(t_s)
+            and all(map(math.isfinite, z.tolist()))
+            and (R is None or bool(np.isfinite(R_z).all()))
+        ):
             self._last_outcome[icao] = Outcome.REJECTED_INVALID
             self._last_seq[icao] = self._seq
             self._count(kind, Outcome.REJECTED_INVALID)
@@ -919,11 +946,17 @@ class BatchedTracker(Tracker):
                 if not members:
                     continue
                 ops = [pending[i] for i in members]
-                codes = self._ukf.step(
-                    [op.slot for op in ops],
-                    [op.t_s for op in ops],
+                default_R = self._position_R if kind is Kind.POSITION else self._velocity_R
+                R = (
+                    np.broadcast_to(default_R, (len(ops), 3, 3))
+                    if all(op.R is default_R for op in ops)
+                    else np.array([op.R for op in ops])
+                )
+                codes = self._ukf._step(
+                    np.array([op.slot for op in ops], dtype=np.intp),
+                    np.array([op.t_s for op in ops]),
                     np.array([op.z for op in ops]),
-                    np.array([op.R for op in ops]),
+                    R,
                     kind,
                 )
                 for i, op, code in zip(members, ops, codes.tolist(), strict=True):
