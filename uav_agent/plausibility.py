@@ -179,9 +179,10 @@ class PlausibilityConfig:
     max_accel_mps2: along-track speed change, 2.5 g.
     max_lateral_accel_mps2: turn (centripetal) acceleration, 3 g: 34 deg/s at
         50 m/s, 8.9 deg/s at 194 m/s.
-    manoeuvre_accel_mps2: what a real aircraft sustains for seconds (a UAV:
-        3 deg/s at 60 m/s plus 2 m/s^2 is 3.7): the allowance of the velocity
-        fit, and the only acceleration a suspect address is granted.
+    manoeuvre_accel_mps2: what a real aircraft sustains for seconds, 1.5 g (a
+        3 deg/s turn is 3.1 m/s^2 at 60 m/s and 10.2 at 194 m/s; a 3 deg/s
+        turn plus 2 m/s^2 at 290 m/s): the allowance of the velocity check,
+        and the only acceleration a suspect address is granted.
     velocity_tolerance_mps: quantisation of two velocity reports (1 kt per
         axis; 4 kt supersonic) and timing.
     position_tolerance_m: dead-reckoning tolerance before the aircraft has a
@@ -218,7 +219,7 @@ class PlausibilityConfig:
     climb_allowance_m: float = 30.0
     max_accel_mps2: float = 25.0
     max_lateral_accel_mps2: float = 30.0
-    manoeuvre_accel_mps2: float = 5.0
+    manoeuvre_accel_mps2: float = 15.0
     velocity_tolerance_mps: float = 3.0
     position_tolerance_m: float = 200.0
     position_floor_m: float = 50.0
@@ -340,16 +341,33 @@ def fit_velocity(fixes: Iterable[Fix]) -> FittedVelocity | None:
 
 
 def velocity_mismatch(
-    fit: FittedVelocity, v: Velocity, config: PlausibilityConfig, *, with_fit_error: bool = True
+    fit: FittedVelocity,
+    v: Velocity,
+    config: PlausibilityConfig,
+    *,
+    offset_mps: tuple[float, float] = (0.0, 0.0),
+    since_s: float | None = None,
+    with_fit_error: bool = True,
 ) -> bool:
     """True if the reported velocity `v` disagrees with the velocity fitted to the
-    positions. Allowed: quantisation, what a manoeuvring aircraft changes
-    between the fit's mean time and `v`, and (with_fit_error) the fit's own
-    standard error times anchor_sigmas."""
-    tol = config.velocity_tolerance_mps + config.manoeuvre_accel_mps2 * abs(v.t_s - fit.t_mean_s)
+    positions.
+
+    The fit is the mean velocity of its window; `offset_mps` is how much the
+    aircraft's velocity has changed since then, as far as is known (the newest
+    accepted report minus the mean of the accepted reports over the window),
+    and `since_s` the time over which it may have changed unknown
+    (default: from the fit's mean time to `v`). Allowed: quantisation,
+    manoeuvre_accel_mps2 over `since_s`, and (with_fit_error) the fit's own
+    standard error times anchor_sigmas.
+    """
+    dt_s = abs(v.t_s - fit.t_mean_s) if since_s is None else since_s
+    tol = config.velocity_tolerance_mps + config.manoeuvre_accel_mps2 * dt_s
     if with_fit_error:
         tol += config.anchor_sigmas * fit.sigma_mps
-    return math.hypot(v.vx_mps - fit.vx_mps, v.vy_mps - fit.vy_mps) > tol
+    return (
+        math.hypot(v.vx_mps - fit.vx_mps - offset_mps[0], v.vy_mps - fit.vy_mps - offset_mps[1])
+        > tol
+    )
 
 
 def _stray_s2(t_report_s: float, a_s: float, b_s: float) -> float:
@@ -738,11 +756,23 @@ class TrafficPlausibility:
         if prev is not None and (active or v.t_s - prev.t_s <= c.velocity_memory_s):
             change = velocity_change_violation(prev, v, c, sustained=active)
         fit = self._fit(primary) if v.t_s - primary.last.t_s <= c.anchor_max_age_s else None
-        if fit is not None and velocity_mismatch(fit, v, c):
+        offset_mps: tuple[float, float] = (0.0, 0.0)
+        since_s: float | None = None
+        if fit is not None:
+            known = self._known_change(st, primary, fit, v.t_s)
+            if known is not None:
+                offset_mps, since_s = known
+        if fit is not None and velocity_mismatch(fit, v, c, offset_mps=offset_mps, since_s=since_s):
             self._mark(icao, v.t_s)
             return change or "velocity_mismatch"
         if change and (
-            fit is None or (active and velocity_mismatch(fit, v, c, with_fit_error=False))
+            fit is None
+            or (
+                active
+                and velocity_mismatch(
+                    fit, v, c, offset_mps=offset_mps, since_s=since_s, with_fit_error=False
+                )
+            )
         ):
             # Unless the positions vouch for it (then the velocity it jumped from
             # was the wrong one; a suspect address needs a tight fit), a jump is refused.
@@ -750,6 +780,29 @@ class TrafficPlausibility:
             return change
         st.velocities.append(v)
         return ""
+
+    def _known_change(
+        self, st: _State, primary: _Stream, fit: FittedVelocity, t_s: float
+    ) -> tuple[tuple[float, float], float] | None:
+        """How the accepted velocity reports say the velocity changed since the
+        fit's window (see `velocity_mismatch`), and the time left unaccounted."""
+        c = self.config
+        start_s, end_s = primary.last.t_s - c.anchor_window_s, primary.last.t_s
+        n = 0
+        sx = sy = st_s = 0.0
+        for u in reversed(st.velocities):
+            if u.t_s < start_s:
+                break
+            if u.t_s <= end_s:
+                n += 1
+                sx += u.vx_mps
+                sy += u.vy_mps
+                st_s += u.t_s
+        if n < c.anchor_min_fixes:
+            return None
+        prev = st.velocities[-1]
+        offset = (prev.vx_mps - sx / n, prev.vy_mps - sy / n)
+        return offset, abs(t_s - prev.t_s) + abs(st_s / n - fit.t_mean_s)
 
     def __len__(self) -> int:
         return len(self._states)
