@@ -11,6 +11,9 @@ resolution advisory, fixed in space). The rules:
   `resolving`.
 - In `resolving`, the advisory velocity is re-tested every tick with radius R;
   a new or changed conflict re-resolves from the current command.
+- Escalation: a conflict that returns during a resolution, against an
+  intruder the advisory was for, is resolved with the next strategy in the
+  priority order (see `_priority`).
 - Hysteresis: the UAV returns to `direct` only when every intruder it
   resolved against is past its closest approach (the paper: hold the
   resolution until the conflict is over, then fly direct to the goal), the
@@ -97,6 +100,7 @@ class Guidance:
     _v_cmd_mps: tuple[float, float] = (0.0, 0.0)
     _since_s: float = -math.inf
     _resolved_for: frozenset[int] = field(default_factory=frozenset)
+    _last_strategy: str = "none"
 
     def conflicts(
         self,
@@ -193,6 +197,26 @@ class Guidance:
             return Decision(v_direct, "direct", (), resumed=True)
         return Decision(self._v_cmd_mps, "resolving", ())
 
+    def _priority(self, in_conflict: set[int]) -> tuple[str, ...]:
+        """The strategies to try: the configured order, escalated on a failed advisory.
+
+        A conflict that comes back during a resolution, against an intruder the
+        advisory was for, means the intruder manoeuvred too (two cooperating
+        UAVs resolving against each other). Trying the same kind of manoeuvre
+        again is how two UAVs on near-parallel tracks end up slowing down
+        together for ever; so the next advisory starts at the next strategy in
+        the priority order (speed -> heading -> compound), which, with right
+        turns preferred, breaks the symmetry.
+        """
+        order = self.config.priority
+        if self.mode != "resolving" or not (in_conflict & self._resolved_for):
+            return order
+        if self._last_strategy in order:
+            escalated = order[order.index(self._last_strategy) + 1 :]
+            if escalated:
+                return escalated
+        return order
+
     def _passed(self, p_own_m: tuple[float, float], intruders: Sequence[Intruder]) -> bool:
         """Every intruder this resolution was for is gone or past its closest approach."""
         for i in intruders:
@@ -237,7 +261,7 @@ class Guidance:
             cost=cfg.cost,
             margin=cfg.margin,
             lookahead_s=math.inf,
-            priority=cfg.priority,
+            priority=self._priority(in_conflict),
         )
         if advisory.strategy == "heading" and advisory.dheading_rad < 0.0:
             advisory = self._prefer_right(p_own_m, v_from_mps, advisory, relevant)
@@ -252,6 +276,7 @@ class Guidance:
         self.mode = "resolving"
         self._v_cmd_mps = v_new
         self._since_s = t_s
+        self._last_strategy = advisory.strategy
         return Decision(v_new, "resolving", tuple(conflicts), advisory=advisory)
 
     def _prefer_right(
