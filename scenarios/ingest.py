@@ -29,7 +29,10 @@ Simulated time (``FrameMeta.t_sent_s``):
   out. A recording made by this simulator (``adsb.log``, whose counters are
   simulated time) replayed with ``--start-s 0`` puts every frame at the time
   it was recorded. Frames go out when the run's clock reaches ``t_sim -
-  --lead-s`` (agents hold a frame until its time has come);
+  --lead-s`` (agents hold a frame until its time has come); frames more than
+  ``--late-s`` in the run's past are dropped (``late``): a receiver does not
+  hear the past, and a burst of old positions would look like a jumping,
+  spoofed track to the agents' plausibility checks;
 - untimed lines in a file are stamped with the run's clock as they are read
   (a file of them goes out at once).
 
@@ -105,13 +108,15 @@ class IngestCounts:
     bad: int = 0
     filtered: int = 0
     early: int = 0
+    late: int = 0
     addresses: Counter[int] = field(default_factory=Counter)
 
     def line(self) -> str:
         return (
             f"{self.published} frames published ({len(self.addresses)} addresses), "
             f"{self.bad} bad, {self.skipped} skipped (not ADS-B), "
-            f"{self.filtered} filtered out, {self.early} before the run's clock"
+            f"{self.filtered} filtered out, {self.early} before the run's clock, "
+            f"{self.late} already past"
         )
 
 
@@ -255,9 +260,17 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
     )
     parser.add_argument(
         "--lead-s",
-        default="1",
+        default="2",
         metavar="S",
-        help="publish a recorded frame this much before its time (default 1)",
+        help="publish a recorded frame up to this much (simulated s) before its time; "
+        "agents hold it until then (default 2)",
+    )
+    parser.add_argument(
+        "--late-s",
+        default="0",
+        metavar="S",
+        help="drop a recorded frame whose time is this much (simulated s) in the run's "
+        "past, e.g. the start of a recording mapped before the ingest joined (default 0)",
     )
     parser.add_argument(
         "--wait-s",
@@ -304,6 +317,7 @@ class _Options:
     start_s: float | None
     time_scale: float
     lead_s: float
+    late_s: float
     wait_s: float
     idle_exit_s: float
 
@@ -330,6 +344,7 @@ def _options(args: argparse.Namespace) -> _Options:
         start_s=start_s,
         time_scale=_number("--time-scale", args.time_scale, low=0.0, strict=True),
         lead_s=_number("--lead-s", args.lead_s, low=0.0),
+        late_s=_number("--late-s", args.late_s, low=0.0),
         wait_s=_number("--wait-s", args.wait_s, low=0.0),
         idle_exit_s=_number("--idle-exit-s", args.idle_exit_s, low=0.0, strict=True),
     )
@@ -462,6 +477,11 @@ class _Ingest:
                 self._publish(session, frame, self._now())
                 continue
             t_sim = t_file + offset
+            if t_sim < self._now() - self.opts.late_s:
+                # A receiver does not hear the past: a burst of stale positions
+                # would look like a jumping (spoofed) track to the agents.
+                self.counts.late += 1
+                continue
             while self._now() < t_sim - self.opts.lead_s:
                 if self._run_over():
                     return

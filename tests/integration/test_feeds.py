@@ -259,22 +259,24 @@ def test_dump1090_lists_the_run_s_aircraft_at_the_true_positions(tmp_path):
 # --------------------------------------------------------------------------- ingest and replay
 
 # One UAV flying east and a scripted intruder ("ghost") flying exactly head-on
-# at it, 6 km apart at 40 m/s each: unresolved they collide at t = 75 s.
+# at it, 8 km apart at 40 m/s each: unresolved they collide at t = 100 s; with a
+# 60 s look-ahead the conflict is found at about t = 40 s, which leaves the ingest
+# (joining a real-time run at 5x) several wall seconds to be there.
 ENCOUNTER = """\
 name: {name}
 seed: 3
-duration_s: 100
+duration_s: 130
 step_s: 0.1
 separation: {{horizontal_m: 500, vertical_m: 100}}
 detection: {{lookahead_s: 60}}
 resolution: {{dv_max_mps: 8, dheading_max_deg: 45}}
 uavs:
-  - {{id: own, start_m: [-3000, 0], alt_m: 120, heading_deg: 90, speed_mps: 40,
-     goal_m: [3000, 0]}}
+  - {{id: own, start_m: [-4000, 0], alt_m: 120, heading_deg: 90, speed_mps: 40,
+     goal_m: [4000, 0]}}
 """
 GHOST = """\
 intruders:
-  - {id: ghost, start_m: [3000, 0], alt_m: 120, heading_deg: 270, speed_mps: 40}
+  - {id: ghost, start_m: [4000, 0], alt_m: 120, heading_deg: 270, speed_mps: 40}
 """
 
 
@@ -340,11 +342,12 @@ def test_an_ingested_recording_is_an_intruder_the_uav_tracks_and_avoids(tmp_path
         if s.id == "ghost"
     }
     common = sorted(set(own) & set(ghost_truth))
-    assert common and common[-1] > 90.0
+    assert common and common[-1] > 120.0
     separation = min(
         math.hypot(own[t].x_m - ghost_truth[t].x_m, own[t].y_m - ghost_truth[t].y_m) for t in common
     )
-    print(f"ingest: min separation from the recorded intruder {separation:.0f} m (R = 500 m)")
+    print(f"ingest: min separation from the recorded intruder {separation:.0f} m (R = 500 m); "
+          f"{ingest.stderr.strip()}")  # fmt: skip
     assert separation > 450.0  # unresolved it would be 0 (exactly head-on)
 
 
