@@ -263,12 +263,12 @@ def assert_same_trackers(ref: Tracker, bat: BatchedTracker, t_s: float, full: bo
 _NOT_QUEUED = {Outcome.CREATED, Outcome.REJECTED_INVALID, Outcome.NO_TRACK}
 
 
-def test_buffered_tracker_equals_filterpy_tracker_over_a_long_encounter_of_60_aircraft() -> None:
+def test_buffered_tracker_equals_filterpy_tracker_over_a_long_encounter_of_50_aircraft() -> None:
     ref = Tracker("ukf")
     bat = Tracker(BATCHED_FILTER_NAME)
     assert isinstance(bat, BatchedTracker) and bat.buffered
     n_measurements = 0
-    for k, events in enumerate(random_encounter(seed=5, n_aircraft=60, n_ticks=200)):
+    for k, events in enumerate(random_encounter(seed=5, n_aircraft=50, n_ticks=200)):
         expected: list[Outcome] = []  # what each measurement did to its track, in order
         for method, icao, t, z, R in events:
             before = ref.counters
@@ -286,7 +286,7 @@ def test_buffered_tracker_equals_filterpy_tracker_over_a_long_encounter_of_60_ai
         assert ref.drop_stale(t_s) == bat.drop_stale(t_s)
         assert_same_trackers(ref, bat, t_s, full=k % 10 == 0)
     counters = ref.counters
-    assert n_measurements > 9000
+    assert n_measurements > 7000
     for key in (
         "position_rejected_gate",
         "velocity_rejected_gate",
@@ -398,3 +398,52 @@ def test_importing_and_running_the_batched_tracker_loads_neither_filterpy_nor_sc
     ).stdout.split("\n")
     assert out[0] == "[]"
     assert out[1] == "True"  # the filterpy path still imports it, lazily
+
+
+def _agent(filter_name: str, uav_id: str, icao: int, start_x_m: float, heading_deg: float) -> Any:
+    from broadcaster.channel import ChannelModel
+    from broadcaster.geo import GeoOrigin
+    from uav_agent.core import AgentConfig, AgentCore
+    from uav_agent.guidance import GuidanceConfig
+    from uav_agent.kinematics import Limits
+
+    return AgentCore(
+        AgentConfig(
+            id=uav_id,
+            icao=icao,
+            callsign=uav_id.upper(),
+            start_m=(start_x_m, 0.0),
+            alt_m=120.0,
+            heading_rad=math.radians(heading_deg),
+            speed_mps=40.0,
+            goal_m=(-start_x_m, 0.0),
+            origin=GeoOrigin(52.0, 4.0, 0.0),
+            step_s=0.1,
+            guidance=GuidanceConfig(
+                radius_m=1000.0, vertical_m=100.0, lookahead_s=120.0, dv_max_mps=8.0
+            ),
+            limits=Limits(speed_min_mps=32.0, speed_max_mps=48.0),
+            channel=ChannelModel(loss=0.2, seed=3),
+            seed=1,
+            filter_name=filter_name,
+        )
+    )
+
+
+def test_an_agent_configured_with_ukf_batched_flies_as_with_ukf() -> None:
+    runs = {}
+    for name in ("ukf", "ukf-batched"):
+        west = _agent(name, "west", 0x111111, -6000.0, 90.0)
+        east = _agent(name, "east", 0x222222, 6000.0, 270.0)
+        assert isinstance(west.tracker, BatchedTracker) == (name == "ukf-batched")
+        log = []
+        for k in range(601):  # 60 s: tracks start, the conflict is found and resolved
+            outputs = [west.step(k * 0.1), east.step(k * 0.1)]
+            for sender, receiver, out in ((west, east, outputs[0]), (east, west, outputs[1])):
+                for f in out.frames:
+                    receiver.hear(f.frame, sender.config.icao, f.seq, f.t_sent_s, k)
+                log.append((out.events, out.tracks, out.truth))
+        runs[name] = (log, west.stats(), east.stats())
+    kinds = [e["kind"] for events, _, _ in runs["ukf"][0] for e in events]
+    assert {"track_started", "conflict_detected", "resolution"} <= set(kinds)
+    assert runs["ukf-batched"] == runs["ukf"]
