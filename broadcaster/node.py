@@ -21,8 +21,11 @@ machines (DESIGN.md, "Lockstep over Zenoh"):
    the machine. A peer whose liveliness token disappears (or that the runner
    reports gone) is no longer waited for.
 3. Real time. Tick k runs at wall time t0 + t_k / time_scale (t0 from the
-   runner's `start`), frames are handed over as they arrive, markers are
-   still sent (the recorder uses them) but nobody waits for them.
+   runner's `start`, or the agent file's GNSS epoch), frames are handed over
+   as they arrive and stamped with the receiver's clock, markers are still
+   sent (the recorder uses them) but nobody waits for them. A tick that starts
+   more than one step late is counted (`late_ticks`); one more than
+   LATE_SILENCE_S late transmits nothing, as a radio cannot send in the past.
 4. End. After the last tick (duration reached, or every process reported
    done in the same tick) the participant's final record is published, then
    a final marker; SIGINT or SIGTERM end the loop the same way, cleanly.
@@ -50,6 +53,7 @@ __all__ = ["TRAFFIC_ID", "Node", "NodeSettings", "Participant", "TickOutput", "p
 log = logging.getLogger(__name__)
 
 _SYNC = struct.Struct("<qB")  # step index, done flag
+LATE_SILENCE_S = 0.5  # real time: a tick this late (wall s) transmits nothing
 
 
 @dataclass
@@ -106,6 +110,8 @@ class Node:
         self._stop_requested = False
         self.bad_samples = 0
         self._tick_t_s = 0.0
+        self.late_ticks = 0  # real time: ticks that started more than one step late
+        self.frames_not_sent = 0
         self._log: Any = None
         self._log_flushed = 0.0
 
@@ -279,6 +285,16 @@ class Node:
             self._pump(participant, 0.0)
             out = participant.tick(step, t_s)
             done = out.done
+            if not lockstep:
+                late_s = time.time() - (wall_t0 + t_s / s.time_scale)
+                if late_s > s.step_s / s.time_scale:
+                    self.late_ticks += 1
+                if late_s > LATE_SILENCE_S:
+                    # A transmitter cannot send in the past: a process catching up
+                    # (started late, or starved of CPU) computes its state but
+                    # stays silent until it is back on the clock.
+                    self.frames_not_sent += len(out.frames)
+                    out.frames = []
             self._publish(session, step, t_s, out)
             self._put(session, keys.sync(s.proc_id), _SYNC.pack(step, done))
             if step == n_steps - 1 or self._stop_requested:
@@ -324,6 +340,12 @@ class Node:
     def _finish(self, session: zenoh.Session, participant: Participant, step: int) -> None:
         s = self.settings
         record = participant.final_record()
+        record["node"] = {
+            "ticks": step + 1,
+            "late_ticks": self.late_ticks,
+            "frames_not_sent_late": self.frames_not_sent,
+            "bad_samples": self.bad_samples,
+        }
         self._put(
             session,
             self.keys.event(s.proc_id),
