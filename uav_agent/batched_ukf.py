@@ -2,8 +2,8 @@
 
 Pure core: no Zenoh, no clock, no I/O; every call takes the simulated time ``t_s``.
 
-Why: one filterpy ``UnscentedKalmanFilter`` update costs about 150 us of Python per
-track (a Python call per sigma point, small-matrix numpy calls), and importing filterpy
+Why: one filterpy ``UnscentedKalmanFilter`` predict + update costs 150-650 us of Python
+per track (a Python call per sigma point, small-matrix numpy calls), and importing filterpy
 costs about 0.6 s and 70 MB per process (it pulls scipy). Here one tick predicts and
 updates every track that has a measurement in a handful of numpy calls over arrays of
 shape (tracks, 15, 7), so the cost of an agent's tracking grows slowly with the number
@@ -38,9 +38,13 @@ The filter is filterpy's, step by step (filterpy 2.0 ``UnscentedKalmanFilter`` w
 
 Every track is predicted before each of its updates, also when ``dt = 0``, because
 filterpy does that too and a zero-``dt`` unscented transform is not bit-for-bit a no-op.
-The results agree with the per-track filterpy path to ``np.allclose`` (rounding only:
-summation order in the weighted sums, ``np.sin`` vs ``math.sin``; with ``alpha = 1e-3``
-the centre weight is about ``-1e6``, which amplifies them to ~1e-10 relative).
+Each step keeps filterpy's order of floating-point operations (the same LAPACK routine
+for the Cholesky factor, BLAS on C-ordered arrays for the weighted means, the cross
+variance summed point by point, ``Q`` from Python's ``**``), and on the machine of
+BENCHMARKS.md (numpy 2.4, OpenBLAS 0.3.31) the states equal filterpy's to the last bit
+over long runs. The tests require ``np.allclose`` only: another BLAS build may sum in
+another order, and with ``alpha = 1e-3`` the centre weight (about ``-1e6``) amplifies
+such rounding to ~1e-10 relative.
 
 API:
 
@@ -186,7 +190,7 @@ def chi2_3dof_quantile(probability: float) -> float:
         return math.erf(math.sqrt(y)) - math.sqrt(2.0 * x / math.pi) * math.exp(-y)
 
     # Wilson-Hilferty start, then Newton steps on the tail (tail' = -+ pdf).
-    z = math.sqrt(2.0) * _inverse_normal_cdf(probability)
+    z = math.sqrt(2.0) * _normal_quantile_over_sqrt2(probability)
     x = max(3.0 * (1.0 - 2.0 / 27.0 + z * math.sqrt(2.0 / 27.0)) ** 3, 1e-8)
     for _ in range(100):
         pdf = math.sqrt(x / (2.0 * math.pi)) * math.exp(-0.5 * x)
@@ -198,8 +202,8 @@ def chi2_3dof_quantile(probability: float) -> float:
     return x
 
 
-def _inverse_normal_cdf(p: float) -> float:
-    """A start value: the standard normal quantile / sqrt(2) by bisection on erf (coarse)."""
+def _normal_quantile_over_sqrt2(p: float) -> float:
+    """A start value for Newton: the standard normal quantile of p over sqrt(2), by bisection."""
     lo, hi = -10.0, 10.0
     for _ in range(60):
         mid = 0.5 * (lo + hi)
