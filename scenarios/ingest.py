@@ -21,8 +21,9 @@ Simulated time (``FrameMeta.t_sent_s``):
 - the run's clock is the newest ``t_sent_s`` heard on the run's own
   ``air/adsb/*`` frames (its UAVs and traffic), extrapolated at
   ``--time-scale`` by at most 1 s between frames. The ingest waits (at most
-  ``--wait-s``) for the run to start transmitting, and stops when the run has
-  been silent for ``--idle-exit-s``;
+  ``--wait-s``) for the run to start transmitting, and stops when the run's
+  processes are gone (their liveliness tokens) or it has been silent for
+  ``--idle-exit-s``;
 - live sources: each frame is stamped with the run's clock when it arrives;
 - files with timestamps: ``t_sim = t_file - t_first + start``, with ``start``
   = ``--start-s`` if given, else the run's clock when the first frame goes
@@ -380,6 +381,8 @@ class _Ingest:
         self.counts = IngestCounts()
         self.stop = threading.Event()
         self._seq: Counter[int] = Counter()
+        self._alive: set[str] = set()
+        self._seen_alive = False
 
     def run(self, recording: Recording | None) -> int:
         import zenoh
@@ -404,10 +407,14 @@ class _Ingest:
                 sub = session.declare_subscriber(
                     self.keys.adsb_all, on_frame, allowed_origin=zenoh.Locality.REMOTE
                 )
+                live = session.liveliness().declare_subscriber(
+                    self.keys.alive_all, self._on_alive, history=True
+                )
                 try:
                     code = self._run(session, recording)
                 finally:
                     time.sleep(0.2)  # let the router forward the last puts
+                    live.undeclare()
                     sub.undeclare()
         finally:
             for s, h in old.items():
@@ -440,10 +447,25 @@ class _Ingest:
     def _now(self) -> float:
         return self.clock.now(time.monotonic()) or 0.0
 
+    def _on_alive(self, sample: Any) -> None:
+        # The run's processes hold liveliness tokens: when the last one goes, it is over.
+        import zenoh
+
+        with contextlib.suppress(Exception):
+            name = str(sample.key_expr).rsplit("/", 1)[-1]
+            if sample.kind == zenoh.SampleKind.PUT:
+                self._alive.add(name)
+                self._seen_alive = True
+            else:
+                self._alive.discard(name)
+
     def _run_over(self) -> bool:
-        return self.stop.is_set() or self.clock.silent_for_s(time.monotonic()) > (
-            self.opts.idle_exit_s
-        )
+        if self.stop.is_set():
+            return True
+        if self._seen_alive and not self._alive:
+            log.info("run %s: every process has gone", self.opts.run)
+            return True
+        return self.clock.silent_for_s(time.monotonic()) > self.opts.idle_exit_s
 
     def _publish(self, session: Any, frame: bytes, t_s: float) -> None:
         import zenoh

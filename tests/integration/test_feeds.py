@@ -94,11 +94,18 @@ class RunTruth:
         tx, ty = self.position(icao, t_s)
         return math.hypot(x - tx, y - ty)
 
-    def nearest_frame_error_m(self, icao: str, lat_deg: float, lon_deg: float) -> float:
+    def nearest_frame_error_m(
+        self, icao: str, lat_deg: float, lon_deg: float, *, around_s: float | None = None
+    ) -> float:
         """Distance from a reported position to the truth at the nearest frame time of
-        ``icao`` (for tools that do not say which frame a position came from)."""
+        ``icao`` (within 1 s of ``around_s`` if given), for tools that do not say
+        which frame a position came from."""
         code = int(icao, 16)
-        times = [ln.t_s for ln in self.frames if adsb_icao(ln.frame) == code]
+        times = [
+            ln.t_s
+            for ln in self.frames
+            if adsb_icao(ln.frame) == code and (around_s is None or abs(ln.t_s - around_s) <= 1)
+        ]
         return min(self.error_m(icao, t, lat_deg, lon_deg) for t in times)
 
 
@@ -146,12 +153,27 @@ def test_pymodes_modes_live_decodes_every_frame_of_a_run_at_the_true_positions(t
         truth.error_m(d["icao"], truth.t_of[d["raw_msg"]][0], d["latitude"], d["longitude"])
         for d in positions
     ]
+    # pyModeS stamps frames with wall time, a burst of them with one time: it may
+    # then take the partner frame of a CPR pair as the newer one and report that
+    # frame's position (a lockstep run on a loaded machine comes in bursts). So
+    # every position must be the truth at its own frame or at a frame of the same
+    # aircraft within 1 s, and nearly all at their own frame.
+    near = [
+        truth.nearest_frame_error_m(
+            d["icao"], d["latitude"], d["longitude"], around_s=truth.t_of[d["raw_msg"]][0]
+        )
+        for d in positions
+    ]
+    own_ok = sum(e < POSITION_TOLERANCE_M for e in errors) / len(errors)
     print(
-        f"pyModeS: {len(decoded)} frames, {len(positions)} positions, "
-        f"error max {max(errors):.2f} m, mean {sum(errors) / len(errors):.2f} m"
+        f"pyModeS: {len(decoded)} frames, {len(positions)} positions, error at the own "
+        f"frame max {max(errors):.2f} m, mean {sum(errors) / len(errors):.2f} m "
+        f"({100 * own_ok:.1f} % within {POSITION_TOLERANCE_M:g} m); at the nearest "
+        f"frame max {max(near):.2f} m"
     )
     assert len(positions) > 100
-    assert max(errors) < POSITION_TOLERANCE_M
+    assert max(near) < POSITION_TOLERANCE_M
+    assert own_ok >= 0.95
 
 
 # --------------------------------------------------------------------------- dump1090
@@ -319,7 +341,7 @@ def test_an_ingested_recording_is_an_intruder_the_uav_tracks_and_avoids(tmp_path
     assert m, line
     ingest = subprocess.run(
         uavsim("ingest", "--file", str(recording), "--run", run_id, "--start-s", "0",
-               "--time-scale", "5", "--idle-exit-s", "3", "--mode", "client",
+               "--time-scale", "5", "--mode", "client",
                "--connect", m.group(1), "--no-multicast-scouting"),
         capture_output=True, text=True, timeout=240,
     )  # fmt: skip
