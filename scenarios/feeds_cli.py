@@ -52,7 +52,7 @@ def register(sub: Any) -> None:
         ("ingest", ingest, "republish a receiver's feed or a recording into a run"),
         ("replay", replay, "publish a finished run's adsb.log again, in time order"),
     ):
-        p = sub.add_parser(name, help=text, formatter_class=argparse.RawDescriptionHelpFormatter)
+        p = sub.add_parser(name, help=text)
         module.build_parser(p)  # type: ignore[attr-defined]
         p.set_defaults(func=module.run_from_args)  # type: ignore[attr-defined]
 
