@@ -78,7 +78,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 __all__ = [
@@ -314,30 +314,31 @@ def velocity_change_violation(
 
 def fit_velocity(fixes: Iterable[Fix]) -> FittedVelocity | None:
     """Least-squares velocity of the fixes (at least 3, at distinct times); None if degenerate."""
-    pts = list(fixes)
+    pts = fixes if isinstance(fixes, list) else list(fixes)
     n = len(pts)
     if n < 3:
         return None
-    t_mean = sum(f.t_s for f in pts) / n
-    x_mean = sum(f.x_m for f in pts) / n
-    y_mean = sum(f.y_m for f in pts) / n
-    stt = sxt = syt = 0.0
+    # One pass of sums, relative to the first fix (small numbers, no cancellation).
+    t0, x0, y0 = pts[0].t_s, pts[0].x_m, pts[0].y_m
+    st = sx = sy = stt = stx = sty = sxx = syy = 0.0
     for f in pts:
-        dt = f.t_s - t_mean
-        stt += dt * dt
-        sxt += dt * (f.x_m - x_mean)
-        syt += dt * (f.y_m - y_mean)
-    if stt <= 1e-9:
+        t, x, y = f.t_s - t0, f.x_m - x0, f.y_m - y0
+        st += t
+        sx += x
+        sy += y
+        stt += t * t
+        stx += t * x
+        sty += t * y
+        sxx += x * x
+        syy += y * y
+    ctt = stt - st * st / n
+    if ctt <= 1e-9:
         return None
-    vx, vy = sxt / stt, syt / stt
-    ss = 0.0
-    for f in pts:
-        dt = f.t_s - t_mean
-        rx = f.x_m - x_mean - vx * dt
-        ry = f.y_m - y_mean - vy * dt
-        ss += rx * rx + ry * ry
-    scatter = math.sqrt(ss / (2 * (n - 2)))
-    return FittedVelocity(vx, vy, t_mean, scatter / math.sqrt(stt), scatter)
+    ctx, cty = stx - st * sx / n, sty - st * sy / n
+    vx, vy = ctx / ctt, cty / ctt
+    ss = (sxx - sx * sx / n - vx * ctx) + (syy - sy * sy / n - vy * cty)
+    scatter = math.sqrt(max(ss, 0.0) / (2 * (n - 2)))
+    return FittedVelocity(vx, vy, t0 + st / n, scatter / math.sqrt(ctt), scatter)
 
 
 def velocity_mismatch(
@@ -381,29 +382,33 @@ def _stray_s2(t_report_s: float, a_s: float, b_s: float) -> float:
 
 
 def dead_reckoned(
-    start: Fix, velocities: Iterable[Velocity], t_s: float
+    start: Fix, velocities: Sequence[Velocity], t_s: float
 ) -> tuple[float, float, float] | None:
     """(x_m, y_m, stray_s2): `start` moved to t_s along the velocity reports.
 
-    Each report holds until the next one; the one in force at start.t_s (or
-    the first one, if all are newer) holds from the start. An aircraft whose
-    acceleration stays below a strays at most a * stray_s2 metres from that
-    path. None without any report.
+    `velocities` in time order. Each report holds until the next one; the one
+    in force at start.t_s (or the oldest one, if all are newer) holds from the
+    start. An aircraft whose acceleration stays below a strays at most
+    a * stray_s2 metres from that path. None without any report.
     """
-    vs = list(velocities)
-    if not vs:
+    if not velocities:
         return None
     if t_s <= start.t_s:
         return start.x_m, start.y_m, 0.0
-    i = 0
-    while i + 1 < len(vs) and vs[i + 1].t_s <= start.t_s:
-        i += 1
+    chain: list[Velocity] = []
+    for u in reversed(velocities):
+        if u.t_s >= t_s:
+            continue
+        chain.append(u)
+        if u.t_s <= start.t_s:
+            break
+    if not chain:
+        chain.append(velocities[0])
+    chain.reverse()
     x, y, t = start.x_m, start.y_m, start.t_s
     stray_s2 = 0.0
-    current = vs[i]
-    for nxt in vs[i + 1 :]:
-        if nxt.t_s >= t_s:
-            break
+    current = chain[0]
+    for nxt in chain[1:]:
         x += current.vx_mps * (nxt.t_s - t)
         y += current.vy_mps * (nxt.t_s - t)
         stray_s2 += _stray_s2(current.t_s, t, nxt.t_s)
@@ -443,25 +448,65 @@ def inside_zone(own: OwnShip, fix: Fix) -> bool:
 
 @dataclass
 class _Stream:
-    """Fixes believed to come from one transmitter, oldest first."""
+    """Fixes believed to come from one transmitter, oldest first.
+
+    The fixes are also filed in a grid of CELL_M squares, so that the replay
+    test looks at the few fixes near a position, not at the whole history.
+    """
+
+    CELL_M = 50.0
 
     fixes: deque[Fix]
     start_t_s: float
     count: int = 1
     fit: tuple[int, FittedVelocity | None] = (0, None)  # (count when fitted, fit)
     noise: tuple[int, float | None] = (0, None)  # (count when estimated, scatter_m)
+    cells: dict[tuple[int, int], list[Fix]] = field(default_factory=dict)
 
     @classmethod
     def start(cls, fix: Fix, maxlen: int) -> _Stream:
-        return cls(deque([fix], maxlen=maxlen), fix.t_s)
+        stream = cls(deque([fix], maxlen=maxlen), fix.t_s)
+        stream._file(fix)
+        return stream
 
     @property
     def last(self) -> Fix:
         return self.fixes[-1]
 
+    def _cell(self, x_m: float, y_m: float) -> tuple[int, int]:
+        return math.floor(x_m / self.CELL_M), math.floor(y_m / self.CELL_M)
+
+    def _file(self, fix: Fix) -> None:
+        self.cells.setdefault(self._cell(fix.x_m, fix.y_m), []).append(fix)
+
     def add(self, fix: Fix) -> None:
+        if len(self.fixes) == self.fixes.maxlen:
+            oldest = self.fixes[0]
+            key = self._cell(oldest.x_m, oldest.y_m)
+            filed = self.cells[key]
+            filed.remove(oldest)
+            if not filed:
+                del self.cells[key]
         self.fixes.append(fix)
+        self._file(fix)
         self.count += 1
+
+    def near(self, fix: Fix, radius_m: float) -> Iterator[Fix]:
+        """The fixes filed in the cells within radius_m of `fix` (a superset)."""
+        x0, y0 = self._cell(fix.x_m - radius_m, fix.y_m - radius_m)
+        x1, y1 = self._cell(fix.x_m + radius_m, fix.y_m + radius_m)
+        for ix in range(x0, x1 + 1):
+            for iy in range(y0, y1 + 1):
+                yield from self.cells.get((ix, iy), ())
+
+    def oldest_since(self, since_s: float) -> Fix:
+        """The oldest fix at or after since_s (the newest fix if none is)."""
+        oldest = self.fixes[-1]
+        for f in reversed(self.fixes):
+            if f.t_s < since_s:
+                break
+            oldest = f
+        return oldest
 
     def recent(self, since_s: float) -> list[Fix]:
         out: list[Fix] = []
@@ -572,7 +617,7 @@ class TrafficPlausibility:
             primary.add(fix)
             return ""
 
-        if is_replay(primary.fixes, fix, c):
+        if is_replay(primary.near(fix, c.replay_tolerance_m), fix, c):
             self._mark(icao, fix.t_s)
             return "replayed"
         joined, candidate_violation = self._feed_candidate(st, fix)
@@ -672,9 +717,9 @@ class TrafficPlausibility:
             tol_m = max(c.position_floor_m, c.position_sigmas * math.sqrt(2.0) * scatter_m)
         accel = c.manoeuvre_accel_mps2 if sustained else c.max_total_accel_mps2
         starts = [primary.last]
-        window = primary.recent(fix.t_s - c.dead_reckoning_window_s)
-        if window and window[0] is not primary.last:
-            starts.append(window[0])
+        oldest = primary.oldest_since(fix.t_s - c.dead_reckoning_window_s)
+        if oldest is not primary.last:
+            starts.append(oldest)
         for start in starts:
             moved = dead_reckoned(start, st.velocities, fix.t_s)
             if moved is None:
@@ -690,8 +735,8 @@ class TrafficPlausibility:
         noise_lag_s before its newest fix (cached per fix): a drift that slipped
         through the tolerance must not widen the tolerance it is judged by."""
         count, scatter = primary.noise
-        if count == primary.count:
-            return scatter
+        if count == primary.count or (scatter is not None and primary.count - count < 4):
+            return scatter  # a slow estimate: refreshed every fourth fix
         c = self.config
         end_s = primary.last.t_s - c.noise_lag_s
         window = [f for f in primary.recent(end_s - c.anchor_window_s) if f.t_s <= end_s]
