@@ -43,6 +43,7 @@ EXPECTED_LIBRARY = {
     "paper_heading",
     "paper_speed",
     "ring8",
+    "ring8_dense",
     "showcase_compound",
     "showcase_heading",
     "showcase_heading_pair",
@@ -365,8 +366,14 @@ def test_showcase_strategy_by_resolve(library, name, own, other, strategy, facts
 # ----------------------------------------------------------------------------- ring, head-on
 
 
-def test_ring8_every_pair_conflicts_and_neighbours_first(library):
-    s = library["ring8"]
+@pytest.mark.parametrize(
+    "name, radius_m, first_entry_s, last_entry_s",
+    [("ring8", 3000, 83.3, 127.3), ("ring8_dense", 5000, 35.8, 109.1)],
+)
+def test_ring8_every_pair_conflicts_and_neighbours_first(
+    library, name, radius_m, first_entry_s, last_entry_s
+):
+    s = library[name]
     R = s.separation.horizontal_m
     assert len(s.uavs) == 8
     entries = {}
@@ -375,12 +382,12 @@ def test_ring8_every_pair_conflicts_and_neighbours_first(library):
         assert miss < 1.0 and t == pytest.approx(454.5, abs=0.1)
         entries[a.id, b.id] = lookahead_entry(s, a.id, b.id)[0]
     assert len(entries) == 28
-    assert min(entries.values()) == pytest.approx(35.8, abs=0.1)  # neighbours
-    assert max(entries.values()) == pytest.approx(109.1, abs=0.1)  # opposite, head-on
+    assert min(entries.values()) == pytest.approx(first_entry_s, abs=0.1)  # neighbours
+    assert max(entries.values()) == pytest.approx(last_entry_s, abs=0.1)  # opposite, head-on
     for u in s.uavs:  # each aimed at the opposite point
         assert u.goal_m == pytest.approx((-u.start_m[0], -u.start_m[1]), abs=1.0)
         assert math.hypot(*u.start_m) == pytest.approx(25000, abs=1.0)
-    assert R == 5000
+    assert R == radius_m
 
 
 def test_head_on_facts(library):
