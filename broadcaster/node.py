@@ -383,6 +383,31 @@ class Node:
 TRAFFIC_ID = "traffic"
 
 
+def lockstep_settings(scenario: Any, run: str, proc_id: str) -> NodeSettings:
+    """The NodeSettings of process `proc_id` in a runner-resolved scenario (plain dict).
+
+    Raises ValueError naming the missing or malformed field, so that a process
+    handed a file that is not a resolved scenario exits 2 with one line.
+    """
+    if not isinstance(scenario, dict):
+        raise ValueError(f"not a resolved scenario: a {type(scenario).__name__}, not a mapping")
+    try:
+        settings = NodeSettings(
+            run=run,
+            proc_id=proc_id,
+            peers=tuple(sorted(set(process_ids(scenario)) - {proc_id})),
+            step_s=float(scenario["step_s"]),
+            duration_s=float(scenario["duration_s"]),
+            clock=str(scenario["clock"]),
+            time_scale=float(scenario["time_scale"]),
+        )
+    except KeyError as exc:
+        raise ValueError(f"not a resolved scenario: no field {exc}") from None
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"not a resolved scenario: {exc}") from None
+    return settings
+
+
 def process_ids(scenario: dict[str, Any]) -> list[str]:
     """The ids of every lockstep process of a scenario (plain-dict form).
 

@@ -12,7 +12,7 @@ from typing import Any
 from broadcaster.channel import ChannelModel
 from broadcaster.geo import GeoOrigin
 from broadcaster.keys import FrameMeta
-from broadcaster.node import TRAFFIC_ID, Node, NodeSettings, TickOutput, process_ids
+from broadcaster.node import TRAFFIC_ID, Node, TickOutput, lockstep_settings
 from broadcaster.zenoh_io import add_zenoh_args, config_from_args
 from traffic_gen.core import TrafficCore
 from traffic_gen.script import script_from_dict
@@ -85,17 +85,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         scenario = json.loads(args.scenario_json.read_text())
+        settings = lockstep_settings(scenario, args.run, PROCESS_ID)
         core = traffic_core_from_scenario(scenario)
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        print(f"traffic_gen: {args.scenario_json}: {exc}", file=sys.stderr)
+        print(f"traffic_gen: --scenario-json: {args.scenario_json}: {exc}", file=sys.stderr)
         return 2
-    settings = NodeSettings(
-        run=args.run,
-        proc_id=PROCESS_ID,
-        peers=tuple(sorted(set(process_ids(scenario)) - {PROCESS_ID})),
-        step_s=float(scenario["step_s"]),
-        duration_s=float(scenario["duration_s"]),
-        clock=str(scenario["clock"]),
-        time_scale=float(scenario["time_scale"]),
-    )
     return Node(settings, config_from_args(args)).run(TrafficParticipant(core))

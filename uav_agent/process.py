@@ -17,7 +17,7 @@ from typing import Any
 from broadcaster.channel import ChannelModel
 from broadcaster.geo import GeoOrigin
 from broadcaster.keys import FrameMeta
-from broadcaster.node import Node, NodeSettings, TickOutput, process_ids
+from broadcaster.node import Node, NodeSettings, TickOutput, lockstep_settings
 from broadcaster.zenoh_io import add_zenoh_args, config_from_args
 from uav_agent.core import AgentConfig, AgentCore
 from uav_agent.guidance import GuidanceConfig
@@ -141,18 +141,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         scenario = json.loads(args.scenario_json.read_text())
+        settings = lockstep_settings(scenario, args.run, args.id)
     except (OSError, ValueError) as exc:
         print(f"uavsim agent: --scenario-json: {args.scenario_json}: {exc}", file=sys.stderr)
         return 2
-    settings = NodeSettings(
-        run=args.run,
-        proc_id=args.id,
-        peers=tuple(sorted(set(process_ids(scenario)) - {args.id})),
-        step_s=float(scenario["step_s"]),
-        duration_s=float(scenario["duration_s"]),
-        clock=str(scenario["clock"]),
-        time_scale=float(scenario["time_scale"]),
-    )
     return run_agent(scenario, args.id, settings, config_from_args(args))
 
 

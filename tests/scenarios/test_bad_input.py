@@ -231,13 +231,6 @@ def test_agent_with_a_uav_missing_a_field_is_exit_2_with_one_line(tmp_path, reso
     assert_one_line_error(agent(path), "goal_m")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "uav_agent.process.main reads step_s, duration_s, clock, time_scale and uavs "
-        "(process_ids) outside its try: JSON that is not a scenario raises KeyError/TypeError"
-    ),
-)
 @pytest.mark.parametrize("content", ["{}", "[1, 2]", '{"uavs": [], "name": "x"}'])
 def test_agent_with_json_that_is_not_a_scenario_is_exit_2_with_one_line(tmp_path, content):
     path = tmp_path / "scenario.json"

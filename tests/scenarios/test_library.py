@@ -387,7 +387,7 @@ def test_ring8_every_pair_conflicts_and_neighbours_first(
     for u in s.uavs:  # each aimed at the opposite point
         assert u.goal_m == pytest.approx((-u.start_m[0], -u.start_m[1]), abs=1.0)
         assert math.hypot(*u.start_m) == pytest.approx(25000, abs=1.0)
-    assert R == radius_m
+    assert radius_m == R
 
 
 def test_head_on_facts(library):
