@@ -294,8 +294,12 @@ def test_agent_frozen_with_sigstop_is_reported_and_the_others_carry_on(tmp_path)
     assert runner.returncode == 3, stderr
     faults = summary_of(out)["faults"]
     assert [(f["id"], f["kind"]) for f in faults] == [("east", "frozen")]
-    # the lease is 1.5 s: the freeze is noticed within a few simulated seconds of it
-    assert 55.0 <= faults[0]["t_s"] <= 80.0
+    # the fault is dated where east froze: after the point we stopped it at, at
+    # its last recorded state (when the SIGSTOP lands depends on this machine)
+    rows = (out / "trajectories.csv").read_text().splitlines()[1:]
+    east_last_t_s = max(float(r.split(",")[0]) for r in rows if r.split(",")[1] == "east")
+    assert faults[0]["t_s"] >= 60.0
+    assert faults[0]["t_s"] == pytest.approx(east_last_t_s, abs=1.0)
     west = summary_of(out)["aircraft"]["west"]
     assert west["arrived"]
 
