@@ -27,7 +27,10 @@ Format (defaults in brackets; SI units, the unit is in every name)::
                   hold_s >= 0 (minimum time a resolution is held) [10]}
     adsb:        {loss in [0, 1] [0], latency_s [0], latency_jitter_s [0],
                   position_noise_m [0]}
-    tracker:     {filter: ukf | ekf | kf [ukf], track_timeout_s [10]}
+    tracker:     {filter: ukf-batched | ukf | ekf | kf [ukf-batched],
+                  track_timeout_s [10]}
+                  (ukf-batched: the paper's UKF for all tracks in one numpy step,
+                  bit-identical to filterpy's; ukf: filterpy itself, the reference)
     performance: {turn_rate_max_dps [3.0], accel_mps2 [2.0]}
     uavs: (required, non-empty list of)
       {id, icao?, callsign?, start_m: [x, y], alt_m, heading_deg, speed_mps, goal_m: [x, y]}
@@ -117,7 +120,7 @@ _POSITION_LIMIT_M = 1.0e6
 STRATEGIES = ("speed", "heading", "compound")
 CLOCKS = ("lockstep", "realtime")
 COSTS = ("paper", "normalised")
-FILTERS = ("ukf", "ekf", "kf")
+FILTERS = ("ukf-batched", "ukf", "ekf", "kf")
 
 _NAME_RE = re.compile(r"[A-Za-z0-9_-]+")
 _ICAO_RE = re.compile(r"[0-9A-Fa-f]{6}")
@@ -186,7 +189,7 @@ class AdsbConfig:
 
 @dataclass(frozen=True)
 class TrackerConfig:
-    filter: str = "ukf"
+    filter: str = "ukf-batched"
     track_timeout_s: float = 10.0
 
 

@@ -57,7 +57,7 @@ class AgentConfig:
     limits: Limits
     channel: ChannelModel
     seed: int = 0
-    filter_name: str = "ukf"
+    filter_name: str = "ukf-batched"
     track_timeout_s: float = 10.0
     arrival_radius_m: float = 0.0  # 0: derived from speed and step
     track_record_interval_s: float = 1.0

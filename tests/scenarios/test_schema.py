@@ -85,7 +85,7 @@ def test_defaults_are_the_documented_ones():
     )
     assert s.resolution.dheading_max_rad == pytest.approx(math.pi / 4)
     assert s.adsb == AdsbConfig(0.0, 0.0, 0.0, 0.0)
-    assert s.tracker == TrackerConfig("ukf", 10.0)
+    assert s.tracker == TrackerConfig("ukf-batched", 10.0)
     assert s.performance == Performance(3.0, 2.0)
     assert s.performance.turn_rate_max_radps == pytest.approx(math.radians(3))
     x = s.intruders[0]
@@ -267,7 +267,7 @@ ERRORS = [
     ("callsign blank", _set("uavs[0].callsign", "   "), "uavs[0].callsign:", "1-8"),
     ("enum clock", _set("clock", "fast"), "clock:", "one of lockstep, realtime"),
     ("enum cost", _set("resolution.cost", "normalized"), "resolution.cost:", "paper, normalised"),
-    ("enum filter", _set("tracker.filter", "UKF"), "tracker.filter:", "one of ukf, ekf, kf"),
+    ("enum filter", _set("tracker.filter", "UKF"), "tracker.filter:", "one of ukf-batched, ukf, ekf, kf"),
     (
         "enum priority",
         _set("resolution.priority", ["speed", "climb"]),
