@@ -23,9 +23,10 @@ machines (DESIGN.md, "Lockstep over Zenoh"):
 3. Real time. Tick k runs at wall time t0 + t_k / time_scale (t0 from the
    runner's `start`, or the agent file's GNSS epoch), frames are handed over
    as they arrive and stamped with the receiver's clock, markers are still
-   sent (the recorder uses them) but nobody waits for them. A tick that starts
-   more than one step late is counted (`late_ticks`); one more than
-   LATE_SILENCE_S late transmits nothing, as a radio cannot send in the past.
+   sent (the recorder uses them), once per simulated second and on every tick
+   once done, but nobody waits for them. A tick that starts more than one
+   step late is counted (`late_ticks`); one more than LATE_SILENCE_S late
+   transmits nothing, as a radio cannot send in the past.
 4. End. After the last tick (duration reached, or every process reported
    done in the same tick) the participant's final record is published, then
    a final marker; SIGINT or SIGTERM end the loop the same way, cleanly.
@@ -37,6 +38,7 @@ import json
 import logging
 import math
 import queue
+import resource
 import signal
 import struct
 import time
@@ -54,6 +56,7 @@ log = logging.getLogger(__name__)
 
 _SYNC = struct.Struct("<qB")  # step index, done flag
 LATE_SILENCE_S = 0.5  # real time: a tick this late (wall s) transmits nothing
+MARKER_INTERVAL_S = 1.0  # real time: simulated s between end-of-step markers
 
 
 @dataclass
@@ -114,6 +117,13 @@ class Node:
         self.frames_not_sent = 0
         self._log: Any = None
         self._log_flushed = 0.0
+        # Real time: latency of each frame heard, wall s from the sender's tick that
+        # put it on the air (as scheduled) to delivery here, and to the end of the
+        # tick here that took it into the tracks.
+        self._wall_t0 = 0.0
+        self._delivery_s: list[float] = []
+        self._update_s: list[float] = []
+        self._pending_pub_wall: list[float] = []
 
     # ---------------------------------------------------------------- receive
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -126,6 +136,7 @@ class Node:
                     (
                         sample.payload.to_bytes(),
                         attachment.to_bytes() if attachment is not None else None,
+                        time.time(),
                     ),
                 )
             )
@@ -144,14 +155,20 @@ class Node:
             self._peer_gone(value)
             return
         kind, name = self.keys.classify(key)
-        payload, attachment = value
+        payload, attachment, wall_arrival = value
         try:
             if kind == "adsb":
                 if attachment is None:
                     raise ValueError("frame without metadata")
-                participant.hear(
-                    int(name, 16), payload, FrameMeta.unpack(attachment), self._now_s()
-                )
+                meta = FrameMeta.unpack(attachment)
+                participant.hear(int(name, 16), payload, meta, self._now_s())
+                if self.settings.clock != "lockstep":
+                    # A frame due at t_sent_s goes on the air at the sender's next tick.
+                    step_s = self.settings.step_s
+                    t_put_s = math.ceil(meta.t_sent_s / step_s - 1e-6) * step_s
+                    pub_wall = self._wall_t0 + t_put_s / self.settings.time_scale
+                    self._delivery_s.append(wall_arrival - pub_wall)
+                    self._pending_pub_wall.append(pub_wall)
             elif kind == "sync":
                 step, done = _SYNC.unpack(payload)
                 self._synced[name] = max(self._synced.get(name, -1), step)
@@ -274,7 +291,12 @@ class Node:
 
         n_steps = math.floor(s.duration_s / s.step_s + 1e-9) + 1
         wall_t0 = float(self._started.get("wall_t0", time.time()))
+        self._wall_t0 = wall_t0
         lockstep = s.clock == "lockstep"
+        # Real time: nobody waits for markers, so one per simulated second (and every
+        # tick once done) is enough for the recorder and the end; every peer receives
+        # every marker, so at N processes this saves (N - 1) * 9 samples per second each.
+        marker_every = max(1, round(MARKER_INTERVAL_S / s.step_s))
         step = 0
         done = False
         for step in range(n_steps):
@@ -286,6 +308,9 @@ class Node:
             out = participant.tick(step, t_s)
             done = out.done
             if not lockstep:
+                tick_done = time.time()
+                self._update_s.extend(tick_done - p for p in self._pending_pub_wall)
+                self._pending_pub_wall.clear()
                 late_s = time.time() - (wall_t0 + t_s / s.time_scale)
                 if late_s > s.step_s / s.time_scale:
                     self.late_ticks += 1
@@ -296,7 +321,8 @@ class Node:
                     self.frames_not_sent += len(out.frames)
                     out.frames = []
             self._publish(session, step, t_s, out)
-            self._put(session, keys.sync(s.proc_id), _SYNC.pack(step, done))
+            if lockstep or done or step % marker_every == 0 or step == n_steps - 1:
+                self._put(session, keys.sync(s.proc_id), _SYNC.pack(step, done))
             if step == n_steps - 1 or self._stop_requested:
                 break
             if lockstep:
@@ -345,7 +371,14 @@ class Node:
             "late_ticks": self.late_ticks,
             "frames_not_sent_late": self.frames_not_sent,
             "bad_samples": self.bad_samples,
+            "cpu_s": time.process_time(),
+            "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         }
+        if s.clock != "lockstep":
+            record["node"]["latency_ms"] = {
+                "delivery": _percentiles_ms(self._delivery_s),
+                "track_update": _percentiles_ms(self._update_s),
+            }
         self._put(
             session,
             self.keys.event(s.proc_id),
@@ -381,6 +414,18 @@ class Node:
 
 
 TRAFFIC_ID = "traffic"
+
+
+def _percentiles_ms(samples_s: list[float]) -> dict[str, float | int | None]:
+    """count, p50, p99 and max of latencies in wall s, in ms (None when empty)."""
+    if not samples_s:
+        return {"count": 0, "p50": None, "p99": None, "max": None}
+    ordered = sorted(samples_s)
+
+    def at(q: float) -> float:
+        return round(1000.0 * ordered[min(len(ordered) - 1, int(q * len(ordered)))], 3)
+
+    return {"count": len(ordered), "p50": at(0.50), "p99": at(0.99), "max": at(1.0)}
 
 
 def lockstep_settings(scenario: Any, run: str, proc_id: str) -> NodeSettings:

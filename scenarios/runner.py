@@ -384,6 +384,10 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
         sim_time_s=recorder.sim_time_s,
     )
     write_outputs(out_dir, scenario_dict, recorder.record, summary)
+    # How each process ran on this machine (ticks, late ticks, CPU, memory, real-time
+    # latency): wall-clock facts, kept out of the deterministic summary.
+    processes = {pid: recorder.final[pid].get("node", {}) for pid in sorted(recorder.final)}
+    (out_dir / "processes.json").write_text(json.dumps(processes, indent=2, sort_keys=True) + "\n")
     if options.progress:
         print(format_table(summary))
         print(f"results in {out_dir}")

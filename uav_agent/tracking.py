@@ -13,8 +13,9 @@ Filters (selected by name, same interface behind :class:`Track`):
 * ``"ukf-batched"`` (:class:`Tracker` only) -- the ``"ukf"`` filter for all tracks at
   once in vectorised numpy (:mod:`uav_agent.batched_ukf`, no filterpy): the same
   results, a fraction of the cost per track. The default of agents and scenarios;
-  filterpy (``"ukf"``) stays the reference. filterpy and scipy are imported only when a filterpy filter is
-  built or ``TrackingConfig.gate_threshold`` is read, so this module itself is light.
+  filterpy (``"ukf"``) stays the reference. filterpy and scipy are imported only
+  when a filterpy filter is built or ``TrackingConfig.gate_threshold`` is read, so
+  this module itself is light.
 
 State order: see :mod:`uav_agent.motion` (CT: ``[x, y, vx, vy, omega, z, vz]``, CV: the
 same without ``omega``; ENU metres and m/s, ``omega > 0`` = right turn). Inside the

@@ -253,6 +253,18 @@ def test_realtime_clock_runs_at_the_time_scale_and_resolves(tmp_path):
     assert all(a["arrived"] for a in summary["aircraft"].values())
     # ~305 simulated seconds at 20x: about 15 s of stepping, never faster than the clock
     assert summary["wall_time_s"] >= summary["sim_time_s"] / 20.0
+    # how each process ran: ticks, late ticks, CPU, memory, and the frames' latency
+    processes = json.loads((tmp_path / "processes.json").read_text())
+    assert set(processes) == {"east", "west"}
+    for node in processes.values():
+        assert node["ticks"] >= summary["sim_time_s"] / 0.1
+        assert 0 <= node["late_ticks"] < node["ticks"]
+        assert node["cpu_s"] > 0 and node["max_rss_mb"] > 10
+        delivery, update = node["latency_ms"]["delivery"], node["latency_ms"]["track_update"]
+        # each hears the other's ~4 frames per simulated second
+        assert delivery["count"] >= 3 * summary["sim_time_s"]
+        assert 0 <= delivery["p50"] <= delivery["p99"] <= delivery["max"]
+        assert update["p50"] >= delivery["p50"]
 
 
 def test_agent_frozen_with_sigstop_is_reported_and_the_others_carry_on(tmp_path):

@@ -267,7 +267,12 @@ ERRORS = [
     ("callsign blank", _set("uavs[0].callsign", "   "), "uavs[0].callsign:", "1-8"),
     ("enum clock", _set("clock", "fast"), "clock:", "one of lockstep, realtime"),
     ("enum cost", _set("resolution.cost", "normalized"), "resolution.cost:", "paper, normalised"),
-    ("enum filter", _set("tracker.filter", "UKF"), "tracker.filter:", "one of ukf-batched, ukf, ekf, kf"),
+    (
+        "enum filter",
+        _set("tracker.filter", "UKF"),
+        "tracker.filter:",
+        "one of ukf-batched, ukf, ekf, kf",
+    ),
     (
         "enum priority",
         _set("resolution.priority", ["speed", "climb"]),

@@ -1,0 +1,157 @@
+"""Real time at scale: how many agent processes keep a 1x clock on this machine.
+
+For each fleet size N it writes a converging scenario at constant density
+(N UAVs seeded in a square with one UAV per 2.5 km x 2.5 km, each flying through
+the middle to the far side, R = 1 km, look-ahead 120 s) and runs it with
+`uavsim run --clock realtime --time-scale 1` for `--duration-s` simulated
+seconds: real processes, real Zenoh through the runner's router. From each
+run's `processes.json` (what every agent's node measured of itself):
+
+- late ticks: ticks that started more than one step (0.1 s) behind the wall
+  clock, as a share of all ticks (target under 1 %);
+- CPU per agent: CPU seconds per wall second of the run, mean over agents
+  (imports and start-up included); the baseline is the smallest fleet of the
+  same invocation, so the ratio says how an agent's cost grows with the fleet;
+- resident memory per agent: the largest peak RSS of any agent (target 60 MB);
+- latency (wall ms, worst agent's p50 and p99): from the sender's tick (its
+  scheduled publication) to delivery in the receiver's process, and to the end
+  of the receiver's tick that took the frame into its tracks (target p99 under
+  20 ms).
+
+    python bench/bench_realtime.py [--agents 10 20 30 40 50] [--duration-s 60]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+SPACING_M = 2500.0  # one UAV per SPACING_M**2: the same density for every N
+LATE_TARGET = 0.01
+RSS_TARGET_MB = 60.0
+P99_TARGET_MS = 20.0
+
+
+def converging(n: int, duration_s: float, seed: int) -> dict:
+    """n UAVs in a square of side SPACING_M * sqrt(n), all flying through the middle."""
+    rng = np.random.default_rng(seed + n)
+    half_m = SPACING_M * math.sqrt(n) / 2.0
+    uavs = []
+    starts: list[tuple[float, float]] = []
+    while len(starts) < n:
+        p = (float(rng.uniform(-half_m, half_m)), float(rng.uniform(-half_m, half_m)))
+        if all(math.hypot(p[0] - q[0], p[1] - q[1]) >= 0.5 * SPACING_M for q in starts):
+            starts.append(p)
+    for i, (x, y) in enumerate(starts):
+        angle = math.atan2(-y, -x) + float(rng.uniform(-0.3, 0.3))
+        goal = (x + 2 * half_m * math.cos(angle), y + 2 * half_m * math.sin(angle))
+        uavs.append(
+            {
+                "id": f"u{i:03d}",
+                "start_m": [round(x, 1), round(y, 1)],
+                "alt_m": 150,
+                "heading_deg": round(math.degrees(math.atan2(goal[0] - x, goal[1] - y)) % 360, 2),
+                "speed_mps": round(float(rng.uniform(25, 40)), 1),
+                "goal_m": [round(goal[0], 1), round(goal[1], 1)],
+            }
+        )
+    return {
+        "name": f"bench_realtime_{n}",
+        "description": f"{n} UAVs converging at one per {SPACING_M / 1000:.1f} km squared",
+        "seed": seed,
+        "duration_s": duration_s,
+        "separation": {"horizontal_m": 1000.0, "vertical_m": 100.0},
+        "detection": {"lookahead_s": 120.0},
+        "resolution": {"dv_max_mps": 8.0, "dheading_max_deg": 45.0},
+        "uavs": uavs,
+    }
+
+
+def run(n: int, duration_s: float, seed: int, out_root: Path) -> dict:
+    path = out_root / f"n{n}.yaml"
+    path.write_text(yaml.safe_dump(converging(n, duration_s, seed), sort_keys=False))
+    out = out_root / f"n{n}"
+    t0 = time.perf_counter()
+    argv = [sys.executable, "-m", "scenarios.cli", "run", str(path), "--out", str(out)]
+    proc = subprocess.run(
+        [*argv, "--quiet", "--clock", "realtime", "--time-scale", "1"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    wall_total_s = time.perf_counter() - t0
+    if proc.returncode not in (0, 1):
+        raise SystemExit(f"run of {n} agents failed ({proc.returncode}): {proc.stderr[-2000:]}")
+    summary = json.loads((out / "summary.json").read_text())
+    nodes = json.loads((out / "processes.json").read_text()).values()
+    ticks = sum(p["ticks"] for p in nodes)
+    lat = [p["latency_ms"] for p in nodes if p["latency_ms"]["delivery"]["count"]]
+
+    def worst(kind: str, q: str) -> float:
+        return max(x[kind][q] for x in lat) if lat else float("nan")
+
+    return {
+        "agents": n,
+        "reported": len(nodes),
+        "late_share": sum(p["late_ticks"] for p in nodes) / max(ticks, 1),
+        "cpu_per_agent": float(np.mean([p["cpu_s"] for p in nodes])) / summary["wall_time_s"],
+        "rss_mb": max(p["max_rss_mb"] for p in nodes),
+        "delivery_p50": worst("delivery", "p50"),
+        "delivery_p99": worst("delivery", "p99"),
+        "update_p50": worst("track_update", "p50"),
+        "update_p99": worst("track_update", "p99"),
+        "los": summary["los_count"],
+        "wall_total_s": wall_total_s,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--agents", nargs="+", type=int, default=[10, 20, 30, 40, 50])
+    parser.add_argument("--duration-s", type=float, default=60.0)
+    parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--out", type=Path, help="keep the runs here (default: a temporary folder)")
+    args = parser.parse_args(argv)
+    out_root = args.out or Path(tempfile.mkdtemp(prefix="bench_realtime_"))
+    out_root.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for n in sorted(args.agents):
+        rows.append(run(n, args.duration_s, args.seed, out_root))
+        r = rows[-1]
+        print(f"  {n} agents: {r['late_share']:.2%} late, run {r['wall_total_s']:.0f} s wall")
+    base = rows[0]["cpu_per_agent"]
+    print(f"machine: {os.cpu_count()} cores; load average {os.getloadavg()[0]:.1f}")
+    print(
+        "agents  late ticks  CPU/agent  vs first  max RSS MB  "
+        "delivery p50/p99 ms  track update p50/p99 ms  LoS"
+    )
+    for r in rows:
+        print(
+            f"{r['agents']:6d}  {r['late_share']:9.2%}  {r['cpu_per_agent']:9.3f}"
+            f"  {r['cpu_per_agent'] / base:8.2f}  {r['rss_mb']:10.1f}"
+            f"  {r['delivery_p50']:8.1f} / {r['delivery_p99']:7.1f}"
+            f"  {r['update_p50']:12.1f} / {r['update_p99']:7.1f}  {r['los']:4d}"
+        )
+    keeping_up = [r["agents"] for r in rows if r["late_share"] < LATE_TARGET]
+    print(
+        f"largest fleet under {LATE_TARGET:.0%} late ticks: {max(keeping_up) if keeping_up else 0}"
+        f" (targets: >= 50 agents, RSS <= {RSS_TARGET_MB:.0f} MB, p99 < {P99_TARGET_MS:.0f} ms)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
