@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
 import sys
 from pathlib import Path
 
@@ -45,19 +46,34 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--loss", nargs="+", type=float, default=[0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
     parser.add_argument("--latency", nargs="+", type=float, default=[0.0, 0.25, 0.5, 1.0])
+    parser.add_argument("--json", type=Path, help="also write the key figures here (uavsim bench)")
     args = parser.parse_args(argv)
     print("| scenario | loss | latency s | LoS pairs | min separation m | first strategies |")
     print("|---|---|---|---|---|---|")
+    at_30_05 = []  # (scenario, LoS pairs) at 30 % loss and 0.5 s latency
     for name in args.scenarios:
         base = scenario_to_dict(load_scenario(REPO / "scenarios" / f"{name}.yaml"))
         points = [(loss, 0.0) for loss in args.loss] + [(0.0, lat) for lat in args.latency if lat]
         points.append((0.3, 0.5))
         for loss, latency in dict.fromkeys(points):
             los, min_sep, first = point(base, loss, latency)
+            if (loss, latency) == (0.3, 0.5):
+                at_30_05.append((name, los))
             print(
                 f"| {name} | {loss:.2f} | {latency:.2f} | {los} | {min_sep:.0f} | {first} |",
                 flush=True,
             )
+    if args.json:
+        los_total = sum(los for _, los in at_30_05)
+        figure = {
+            "figure": "LoS pairs at 30 % loss, 0.5 s latency",
+            "value": los_total,
+            "baseline": "perfect channel: see the table",
+            "ratio": None,
+            "target": f"0 over {', '.join(n for n, _ in at_30_05)}",
+            "met": los_total == 0,
+        }
+        args.json.write_text(json.dumps([figure]))
     return 0
 
 

@@ -11,6 +11,7 @@ one core. Exit status 1 if encoding is slower than decoding overall.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import platform
@@ -18,6 +19,7 @@ import random
 import sys
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import pyModeS
 
@@ -105,6 +107,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--frames-per-kind", type=int, default=20_000)
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--seed", type=int, default=1090)
+    parser.add_argument("--json", type=Path, help="also write the key figures here (uavsim bench)")
     args = parser.parse_args(argv)
 
     states = _states(args.seed, args.frames_per_kind)
@@ -144,6 +147,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     ratio = rows[-1][2] / rows[-1][3]
     print()
     print(f"encode / decode throughput ratio: {ratio:.2f}")
+    if args.json:
+        figure = {
+            "figure": "ADS-B encode frames/s",
+            "value": rows[-1][2],
+            "baseline": f"pyModeS decode {rows[-1][3]:,.0f} frames/s",
+            "ratio": ratio,
+            "target": "ratio >= 1",
+            "met": ratio >= 1.0,
+        }
+        args.json.write_text(json.dumps([figure]))
     return 0 if ratio >= 1.0 else 1
 
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import json
 import math
 import os
 import platform
@@ -119,6 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--frames", type=int, default=100_000)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--seed", type=int, default=1090)
+    parser.add_argument("--json", type=Path, help="also write the key figures here (uavsim bench)")
     args = parser.parse_args(argv)
 
     fuzz = _fuzz_module()
@@ -172,6 +174,16 @@ def main(argv: list[str] | None = None) -> int:
     v = receivers["valid traffic, checks on"].stats
     print(f"valid outcome: decoded {dict(v.decoded)}, pending {v.pending}")
     print(f"  rejected {dict(v.rejected)}")
+    if args.json:
+        figure = {
+            "figure": "receive us/frame, fuzz mix",
+            "value": best["fuzz mix, checks on"] / len(garbage) * 1e6,
+            "baseline": f"valid traffic {valid_us * 1e6:.1f} us/frame",
+            "ratio": ratio,
+            "target": "ratio <= 1 (garbage costs no more than traffic)",
+            "met": ratio <= 1.0,
+        }
+        args.json.write_text(json.dumps([figure]))
     return 0
 
 

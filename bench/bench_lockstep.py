@@ -27,6 +27,8 @@ sys.path.insert(0, str(REPO))
 from scenarios.inprocess import run_in_process  # noqa: E402
 from scenarios.schema import load_scenario, scenario_to_dict  # noqa: E402
 
+TARGET_X_RT = {"paper_heading": 200, "ring8": 50}  # issue 7
+
 
 def in_process(scenario_path: Path) -> tuple[float, float, int]:
     """Drive every core of the scenario in this process: (sim s, wall s, steps)."""
@@ -68,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--scenarios", nargs="+", default=["paper_heading", "ring8"])
     parser.add_argument("--out", type=Path, help="keep the runs here (default: a temporary folder)")
+    parser.add_argument("--json", type=Path, help="also write the key figures here (uavsim bench)")
     args = parser.parse_args(argv)
     out_root = args.out or Path(tempfile.mkdtemp(prefix="bench_lockstep_"))
     rows = []
@@ -83,6 +86,19 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{head[0]:16s} {head[1]:>7s} {head[2]:>16s} {head[3]:>17s} {head[4]:>6s}")
     for name, steps, base, dist, ratio in rows:
         print(f"{name:16s} {steps:7d} {base:16.1f} {dist:17.1f} {ratio:6.2f}")
+    if args.json:
+        figures = [
+            {
+                "figure": f"lockstep {name}, x real time",
+                "value": dist,
+                "baseline": f"in one process {base:.0f}x",
+                "ratio": ratio,
+                "target": f">= {TARGET_X_RT.get(name, 1)}x real time",
+                "met": dist >= TARGET_X_RT.get(name, 1),
+            }
+            for name, steps, base, dist, ratio in rows
+        ]
+        args.json.write_text(json.dumps(figures))
     return 0
 
 

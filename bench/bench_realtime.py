@@ -124,6 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration-s", type=float, default=60.0)
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--out", type=Path, help="keep the runs here (default: a temporary folder)")
+    parser.add_argument("--json", type=Path, help="also write the key figures here (uavsim bench)")
     args = parser.parse_args(argv)
     out_root = args.out or Path(tempfile.mkdtemp(prefix="bench_realtime_"))
     out_root.mkdir(parents=True, exist_ok=True)
@@ -146,6 +147,52 @@ def main(argv: list[str] | None = None) -> int:
             f"  {r['update_p50']:12.1f} / {r['update_p99']:7.1f}  {r['los']:4d}"
         )
     keeping_up = [r["agents"] for r in rows if r["late_share"] < LATE_TARGET]
+    if args.json:
+        first = rows[0]
+        fleet = max(keeping_up) if keeping_up else 0
+        figures = [
+            {
+                "figure": "agents at 1x, < 1 % late ticks",
+                "value": fleet,
+                "baseline": f"tried {', '.join(str(r['agents']) for r in rows)}",
+                "ratio": None,
+                "target": ">= 50",
+                "met": fleet >= 50,
+            },
+            {
+                "figure": f"peak RSS per agent MB, {first['agents']} agents",
+                "value": first["rss_mb"],
+                "baseline": "-",
+                "ratio": None,
+                "target": f"<= {RSS_TARGET_MB:.0f}",
+                "met": first["rss_mb"] <= RSS_TARGET_MB,
+            },
+            {
+                "figure": f"delivery p99 ms, {first['agents']} agents",
+                "value": first["delivery_p99"],
+                "baseline": f"p50 {first['delivery_p50']:.1f} ms",
+                "ratio": None,
+                "target": f"< {P99_TARGET_MS:.0f}",
+                "met": first["delivery_p99"] < P99_TARGET_MS,
+            },
+            {
+                "figure": f"track update p99 ms, {first['agents']} agents",
+                "value": first["update_p99"],
+                "baseline": f"p50 {first['update_p50']:.1f} ms",
+                "ratio": None,
+                "target": f"< {P99_TARGET_MS:.0f}",
+                "met": first["update_p99"] < P99_TARGET_MS,
+            },
+            {
+                "figure": f"CPU per agent, {rows[-1]['agents']} agents",
+                "value": rows[-1]["cpu_per_agent"],
+                "baseline": f"{first['agents']} agents {first['cpu_per_agent']:.3f}",
+                "ratio": rows[-1]["cpu_per_agent"] / first["cpu_per_agent"],
+                "target": "ratio ~1 (flat with the fleet)",
+                "met": rows[-1]["cpu_per_agent"] / first["cpu_per_agent"] <= 1.2,
+            },
+        ]
+        args.json.write_text(json.dumps(figures))
     print(
         f"largest fleet under {LATE_TARGET:.0%} late ticks: {max(keeping_up) if keeping_up else 0}"
         f" (targets: >= 50 agents, RSS <= {RSS_TARGET_MB:.0f} MB, p99 < {P99_TARGET_MS:.0f} ms)"

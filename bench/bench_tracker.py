@@ -30,6 +30,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse
+import json
 import platform
 import statistics
 import subprocess
@@ -37,6 +38,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np  # after the BLAS thread settings above: read when numpy loads
 
@@ -243,6 +245,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--tracks", type=int, nargs="+", default=[1, 10, 50, 100])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--json", type=Path, help="also write the key figures here (uavsim bench)")
     args = parser.parse_args(argv)
 
     import filterpy
@@ -260,12 +263,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     print("|-------:|------------------:|-------------------------:|----------------------:"
           "|---------------------------------:|----------------------:|")  # fmt: skip
     ratios: dict[int, float] = {}
+    per_track_us: dict[int, tuple[float, float]] = {}
     max_diff = 0.0
     for n in args.tracks:
         best, diff = time_tracks(n, args.repeat, args.seed)
         max_diff = max(max_diff, diff)
         ref, bat, core = (best[k] * 1e6 for k in ("filterpy", "batched tracker", "batched core"))
         ratios[n] = ref / bat
+        per_track_us[n] = (ref, bat)
         print(
             f"| {n:6d} | {ref:17.1f} | {bat:24.1f} | {core:21.1f} "
             f"| {ref / bat:32.1f} | {ref / core:21.1f} |",
@@ -281,6 +286,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"| `{module}` | {t * 1e3:7.0f} | {rss / 2**20:13.1f} | {heavy} |")
     print()
     print(f"# load average {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end")
+    if args.json and 50 in ratios:
+        figure = {
+            "figure": "batched UKF us/track at 50 tracks",
+            "value": per_track_us[50][1],
+            "baseline": f"filterpy {per_track_us[50][0]:.0f} us/track",
+            "ratio": ratios[50],
+            "target": f"filterpy / batched >= {TARGET_RATIO_AT_50:g}",
+            "met": ratios[50] >= TARGET_RATIO_AT_50,
+        }
+        args.json.write_text(json.dumps([figure]))
     if 50 in ratios:
         print(f"**Per-track cost ratio at 50 tracks: {ratios[50]:.1f}x** (target >= 10x)")
         return 0 if ratios[50] >= TARGET_RATIO_AT_50 else 1

@@ -8,6 +8,7 @@ uavsim traffic ...           the traffic generator process (what `run` starts)
 uavsim adsb encode|decode    encode DF17 frames / decode frames with pyModeS
 uavsim filters               the paper's section 5.1 filter comparison
 uavsim feed|ingest|replay    ADS-B tool bridges: Beast/AVR/SBS feeds, ingest, replay
+uavsim bench                 every benchmark, quick, one table of figures and targets
 """
 
 from __future__ import annotations
@@ -132,6 +133,12 @@ def _cmd_filters(args: argparse.Namespace) -> int:
     return filters_main(args.rest)
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from scenarios.bench_cli import main as bench_main
+
+    return bench_main(args.rest)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="uavsim",
@@ -191,6 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
         ("router", _cmd_router, "host a Zenoh router for a fleet (TLS and access control)"),
         ("traffic", _cmd_traffic, "run the traffic generator process"),
         ("filters", _cmd_filters, "the paper's section 5.1 UKF/EKF/KF comparison"),
+        ("bench", _cmd_bench, "run every benchmark (quick) and print figures beside targets"),
     ):
         p = sub.add_parser(name, help=text, add_help=False)
         p.add_argument("rest", nargs=argparse.REMAINDER)
@@ -206,6 +214,7 @@ _PASSTHROUGH = {
     "traffic": _cmd_traffic,
     "filters": _cmd_filters,
     "router": _cmd_router,
+    "bench": _cmd_bench,
 }
 
 
