@@ -15,7 +15,7 @@ Two parts:
   flushes what each client still has (at most ``flush_timeout_s``), then
   closes every connection with a FIN.
 - :func:`serve_run`, the process shell: one Zenoh subscriber on the run's
-  ``air/adsb/*`` whose callback only unpacks the FrameMeta and calls
+  ``air/adsb/*/*`` whose callback only unpacks the FrameMeta and calls
   ``publish``; SIGINT/SIGTERM end it cleanly.
 
 Defaults: loopback only (``--bind 127.0.0.1``), the conventional dump1090

@@ -2,8 +2,10 @@
 
 Every key carries the run id, so concurrent runs on one network stay apart::
 
-    uavsim/<run>/air/adsb/<ICAO>   one squitter: payload = the 14 raw bytes of the
-                                   112-bit DF17 frame; attachment = FrameMeta
+    uavsim/<run>/air/adsb/<tile>/<ICAO>
+                                   one squitter: payload = the 14 raw bytes of the
+                                   112-bit DF17 frame; attachment = FrameMeta; <tile>
+                                   is where the sender is (broadcaster.tiles)
     uavsim/<run>/air/sync/<id>     lockstep end-of-step marker of process <id>
                                    (payload: step index, 8 bytes little-endian)
     uavsim/<run>/air/hello/<id>    start-up hello: JSON list of the ids <id> hears
@@ -12,8 +14,10 @@ Every key carries the run id, so concurrent runs on one network stay apart::
     uavsim/<run>/rec/event/<id>    agent events (conflict, resolution, tracks, stats)
     uavsim/<run>/alive/<id>        liveliness token of process <id>
 
-Everything an agent must hear in order lives under `air/`, so one subscriber
-(one FIFO, one order) covers it: frames, markers, hellos and control. The
+Everything an agent must hear in order lives under `air/`, so in lockstep one
+subscriber (one FIFO, one order) covers it: frames, markers, hellos and
+control. In real time order does not matter, and an agent with a finite
+surveillance range subscribes to the tiles in range instead of all frames. The
 recorder subscribes to the whole run. Agents never subscribe to `rec/`: truth
 is for the recorder only.
 """
@@ -81,12 +85,23 @@ class RunKeys:
     def air_all(self) -> str:
         return f"{self.root}/air/**"
 
-    def adsb(self, icao: int) -> str:
-        return f"{self.root}/air/adsb/{icao:06X}"
+    def adsb(self, icao: int, tile: str) -> str:
+        return f"{self.root}/air/adsb/{tile}/{icao:06X}"
+
+    def adsb_tile(self, tile: str) -> str:
+        return f"{self.root}/air/adsb/{tile}/*"
 
     @property
     def adsb_all(self) -> str:
-        return f"{self.root}/air/adsb/*"
+        return f"{self.root}/air/adsb/*/*"
+
+    @property
+    def sync_all(self) -> str:
+        return f"{self.root}/air/sync/*"
+
+    @property
+    def hello_all(self) -> str:
+        return f"{self.root}/air/hello/*"
 
     def sync(self, proc_id: str) -> str:
         return f"{self.root}/air/sync/{proc_id}"
@@ -120,6 +135,8 @@ class RunKeys:
     def classify(self, key: str) -> tuple[str, str]:
         """Split a received key into (kind, last segment), e.g. ("adsb", "4840D6").
 
+        The tile of an adsb key is its second-to-last segment.
+
         kind is one of adsb, sync, hello, ctl, truth, event, alive; ("", "") for
         a key of another run or an unknown shape.
         """
@@ -129,7 +146,9 @@ class RunKeys:
         parts = key[len(root) :].split("/")
         if parts == ["air", "ctl"]:
             return "ctl", ""
-        if len(parts) == 3 and parts[0] in ("air", "rec"):
+        if len(parts) == 4 and parts[:2] == ["air", "adsb"]:
+            return "adsb", parts[3]
+        if len(parts) == 3 and parts[0] in ("air", "rec") and parts[1] != "adsb":
             return parts[1], parts[2]
         if len(parts) == 2 and parts[0] == "alive":
             return "alive", parts[1]

@@ -63,8 +63,9 @@ MARKER_INTERVAL_S = 1.0  # real time: simulated s between end-of-step markers
 class TickOutput:
     """What a participant hands to the air and to the recorder in one tick."""
 
-    # (icao, frame, t_sent_s, seq); the node adds the step (lockstep) or -1 (real time)
-    frames: list[tuple[int, bytes, float, int]] = field(default_factory=list)
+    # (icao, frame, t_sent_s, seq, tile); the node adds the step (lockstep) or -1
+    # (real time); tile: where the sender is (broadcaster.tiles.tile_of)
+    frames: list[tuple[int, bytes, float, int, str]] = field(default_factory=list)
     truth: dict[str, Any] | None = None
     events: list[dict[str, Any]] = field(default_factory=list)
     done: bool = False
@@ -72,8 +73,12 @@ class TickOutput:
 
 class Participant(Protocol):
     def hear(
-        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None
+        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None, tile: str
     ) -> None: ...
+
+    def listening_tiles(self) -> frozenset[str] | None:
+        """The tiles of the ADS-B key space it listens to now; None: all of them."""
+        ...
 
     def tick(self, step: int, t_s: float) -> TickOutput: ...
 
@@ -124,6 +129,7 @@ class Node:
         self._delivery_s: list[float] = []
         self._update_s: list[float] = []
         self._pending_pub_wall: list[float] = []
+        self._tile_subs: dict[str, Any] = {}  # real time: tile -> its ADS-B subscriber
 
     # ---------------------------------------------------------------- receive
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -161,7 +167,8 @@ class Node:
                 if attachment is None:
                     raise ValueError("frame without metadata")
                 meta = FrameMeta.unpack(attachment)
-                participant.hear(int(name, 16), payload, meta, self._now_s())
+                tile = key.rsplit("/", 2)[-2]
+                participant.hear(int(name, 16), payload, meta, self._now_s(), tile)
                 if self.settings.clock != "lockstep":
                     # A frame due at t_sent_s goes on the air at the sender's next tick.
                     step_s = self.settings.step_s
@@ -239,9 +246,14 @@ class Node:
         try:
             with zenoh.open(self.config) as session:
                 token = session.liveliness().declare_token(self.keys.alive(s.proc_id))
-                sub = session.declare_subscriber(
-                    self.keys.air_all, self._on_sample, allowed_origin=zenoh.Locality.REMOTE
-                )
+                if s.clock == "lockstep":
+                    subs = [self._subscribe(session, self.keys.air_all)]
+                else:
+                    subs = [
+                        self._subscribe(session, k)
+                        for k in (self.keys.hello_all, self.keys.sync_all, self.keys.ctl)
+                    ]
+                    self._follow_tiles(session, participant)
                 live_sub = session.liveliness().declare_subscriber(
                     self.keys.alive_all, self._on_liveliness, history=True
                 )
@@ -249,13 +261,36 @@ class Node:
                     return self._run(session, participant)
                 finally:
                     live_sub.undeclare()
-                    sub.undeclare()
+                    for sub in [*subs, *self._tile_subs.values()]:
+                        sub.undeclare()
                     token.undeclare()
         finally:
             if self._log is not None:
                 self._log.close()
             for sig, handler in old_handlers.items():
                 signal.signal(sig, handler)
+
+    def _subscribe(self, session: zenoh.Session, key_expr: str) -> Any:
+        return session.declare_subscriber(
+            key_expr, self._on_sample, allowed_origin=zenoh.Locality.REMOTE
+        )
+
+    def _follow_tiles(self, session: zenoh.Session, participant: Participant) -> None:
+        """Real time: subscribe to the ADS-B tiles the participant listens to now.
+
+        In lockstep the one `air/**` subscriber hears every tile and the
+        participant drops what is out of range itself, the same frames.
+        """
+        tiles = participant.listening_tiles()
+        wanted = (
+            {"*": self.keys.adsb_all}
+            if tiles is None
+            else {t: self.keys.adsb_tile(t) for t in tiles}
+        )
+        for tile in set(self._tile_subs) - set(wanted):
+            self._tile_subs.pop(tile).undeclare()
+        for tile in set(wanted) - set(self._tile_subs):
+            self._tile_subs[tile] = self._subscribe(session, wanted[tile])
 
     def _put(
         self, session: zenoh.Session, key: str, payload: bytes, attachment: bytes | None = None
@@ -321,6 +356,8 @@ class Node:
                     self.frames_not_sent += len(out.frames)
                     out.frames = []
             self._publish(session, step, t_s, out)
+            if not lockstep:
+                self._follow_tiles(session, participant)
             if lockstep or done or step % marker_every == 0 or step == n_steps - 1:
                 self._put(session, keys.sync(s.proc_id), _SYNC.pack(step, done))
             if step == n_steps - 1 or self._stop_requested:
@@ -358,10 +395,9 @@ class Node:
                 session, self.keys.truth(s.proc_id), json.dumps({"t_s": t_s, **out.truth}).encode()
             )
         frame_step = step if s.clock == "lockstep" else -1
-        for icao, frame, t_sent_s, seq in out.frames:
-            self._put(
-                session, self.keys.adsb(icao), frame, FrameMeta(t_sent_s, seq, frame_step).pack()
-            )
+        for icao, frame, t_sent_s, seq, tile in out.frames:
+            meta = FrameMeta(t_sent_s, seq, frame_step).pack()
+            self._put(session, self.keys.adsb(icao, tile), frame, meta)
 
     def _finish(self, session: zenoh.Session, participant: Participant, step: int) -> None:
         s = self.settings

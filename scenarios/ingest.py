@@ -9,8 +9,9 @@ Sources (exactly one)::
                         whose first byte is 0x1A)
 
 Every DF17/DF18 extended squitter with a good CRC is republished on the run's
-key ``uavsim/<run>/air/adsb/<ICAO>`` (14 raw bytes), so agents hear it like
-any other transmitter: it becomes an intruder that they track and avoid.
+key ``uavsim/<run>/air/adsb/wide/<ICAO>`` (14 raw bytes; the tile ``wide``,
+which every surveillance range hears), so agents hear it like any other
+transmitter: it becomes an intruder that they track and avoid.
 Other downlink formats (surveillance replies, Mode A/C) are valid but carry
 no ADS-B state: they are counted as ``skipped``. Malformed lines, cut Beast
 messages and bad CRCs are counted as ``bad`` and dropped. ``--icao`` keeps
@@ -19,7 +20,7 @@ only the given addresses (e.g. one aircraft of a recording).
 Simulated time (``FrameMeta.t_sent_s``):
 
 - the run's clock is the newest ``t_sent_s`` heard on the run's own
-  ``air/adsb/*`` frames (its UAVs and traffic), extrapolated at
+  ``air/adsb/*/*`` frames (its UAVs and traffic), extrapolated at
   ``--time-scale`` by at most 1 s between frames. The ingest waits (at most
   ``--wait-s``) for the run to start transmitting, and stops when the run's
   processes are gone (their liveliness tokens) or it has been silent for
@@ -72,6 +73,7 @@ from broadcaster.feeds import (
     parse_avr,
 )
 from broadcaster.keys import FrameMeta, RunKeys, validate_name
+from broadcaster.tiles import WIDE
 
 __all__ = [
     "IngestCounts",
@@ -480,7 +482,7 @@ class _Ingest:
         meta = FrameMeta(t_s, self._seq[icao], -1)
         self._seq[icao] += 1
         session.put(
-            self.keys.adsb(icao),
+            self.keys.adsb(icao, WIDE),
             frame,
             attachment=meta.pack(),
             congestion_control=zenoh.CongestionControl.BLOCK,

@@ -46,11 +46,11 @@ def run_in_process(scenario: dict[str, Any]) -> InProcessResult:
     step = 0
     for step in range(n_steps):
         t_s = step * step_s
-        sent: list[tuple[int, bytes, int, float]] = []
+        sent: list[tuple[int, bytes, int, float, str]] = []
         positions: list[tuple[str, str, float, float, float]] = []
         for agent in agents:
             out = agent.step(t_s)
-            sent += [(agent.config.icao, f.frame, f.seq, f.t_sent_s) for f in out.frames]
+            sent += [(agent.config.icao, f.frame, f.seq, f.t_sent_s, f.tile) for f in out.frames]
             strategies[agent.config.id] += [
                 e["strategy"] for e in out.events if e["kind"] == "resolution"
             ]
@@ -59,7 +59,7 @@ def run_in_process(scenario: dict[str, Any]) -> InProcessResult:
             )
         if traffic is not None:
             frames, intruders = traffic.step(t_s)
-            sent += [(f.icao, f.frame, f.seq, f.t_sent_s) for f in frames]
+            sent += [(f.icao, f.frame, f.seq, f.t_sent_s, f.tile) for f in frames]
             positions += [(a["id"], "intruder", a["x_m"], a["y_m"], a["alt_m"]) for a in intruders]
         for i, (id_a, kind_a, xa, ya, za) in enumerate(positions):
             truth.setdefault(id_a, []).append((t_s, xa, ya))
@@ -71,9 +71,9 @@ def run_in_process(scenario: dict[str, Any]) -> InProcessResult:
                 if d < radius_m and abs(za - zb) < vertical_m:
                     los.add((min(id_a, id_b), max(id_a, id_b)))
         for agent in agents:
-            for icao, frame, seq, t_sent in sent:
+            for icao, frame, seq, t_sent, tile in sent:
                 if icao != agent.config.icao:
-                    agent.hear(frame, icao, seq, t_sent, step)
+                    agent.hear(frame, icao, seq, t_sent, step, tile=tile)
         if all(a.arrived for a in agents):
             break
     return InProcessResult(

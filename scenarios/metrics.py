@@ -426,7 +426,14 @@ def _adsb(record: Record) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     for st in record.adsb_stats:
         last[st.id] = st  # cumulative counters: the last report wins
     per_agent: dict[str, dict[str, Any]] = {}
-    totals = {"sent": 0, "delivered": 0, "lost": 0, "decoded": 0, "rejected": 0}
+    totals = {
+        "sent": 0,
+        "delivered": 0,
+        "lost": 0,
+        "out_of_range": 0,
+        "decoded": 0,
+        "rejected": 0,
+    }
     by_reason: dict[str, int] = {}
     for agent_id in sorted(last):
         st = last[agent_id]
@@ -435,6 +442,7 @@ def _adsb(record: Record) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
             "sent": int(st.sent),
             "delivered": int(st.delivered),
             "lost": int(st.lost),
+            "out_of_range": int(st.out_of_range),
             "decoded": int(st.decoded),
             "rejected": sum(rejected.values()),
         }

@@ -201,6 +201,7 @@ class AdsbStats:
     lost: int
     decoded: int
     rejected: dict[str, int] = field(default_factory=dict, hash=False, compare=True)
+    out_of_range: int = 0  # frames from tiles beyond its surveillance range, not heard
 
 
 @dataclass(frozen=True, slots=True)
@@ -526,6 +527,7 @@ def load_record(out_dir: str | Path) -> Record:
                         int(stats["lost"]),
                         int(stats["decoded"]),
                         rejected,
+                        int(stats.get("out_of_range", 0)),
                     )
                 )
         for f in summary.get("faults", []):

@@ -2,7 +2,7 @@
 
 Reads ``RUN_DIR/adsb.log`` (one AVR line per frame, its 12 MHz counter being
 simulated time; see ``scenarios.record``) and publishes every frame, in file
-order, on ``uavsim/<run>/air/adsb/<ICAO>`` with ``FrameMeta(t_s, seq, -1)``
+order, on ``uavsim/<run>/air/adsb/wide/<ICAO>`` with ``FrameMeta(t_s, seq, -1)``
 (``seq`` per address from 0), frame k at wall time ``start + (t_k - t_0) /
 --speed``. With ``--feed`` the same frames also go to an ADS-B feed served by
 this process (Beast, AVR, SBS, as `uavsim feed`), so a run can be watched
@@ -40,6 +40,7 @@ from broadcaster.feed_server import (
 )
 from broadcaster.feeds import adsb_icao
 from broadcaster.keys import FrameMeta, RunKeys, validate_name
+from broadcaster.tiles import WIDE
 from scenarios.record import AdsbLogLine, RecordFormatError, read_adsb_log
 
 __all__ = ["build_parser", "load_frames", "main", "run_from_args"]
@@ -178,7 +179,7 @@ def _replay(
             icaos = sorted({i for i in (adsb_icao(f.frame) for f in frames) if i is not None})
             publishers = {
                 icao: session.declare_publisher(
-                    keys.adsb(icao),
+                    keys.adsb(icao, WIDE),
                     congestion_control=zenoh.CongestionControl.BLOCK,
                     priority=zenoh.Priority.DATA,
                 )

@@ -213,6 +213,7 @@ class _Recorder:
                             adsb["lost"],
                             adsb["decoded"],
                             dict(adsb.get("rejected", {})),
+                            int(adsb.get("out_of_range", 0)),
                         )
                     )
                 self._journal("final", {"id": name, "record": record})

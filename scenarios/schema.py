@@ -26,7 +26,8 @@ Format (defaults in brackets; SI units, the unit is in every name)::
                             speed, heading, compound [speed, heading, compound],
                   hold_s >= 0 (minimum time a resolution is held) [10]}
     adsb:        {loss in [0, 1] [0], latency_s [0], latency_jitter_s [0],
-                  position_noise_m [0]}
+                  position_noise_m [0],
+                  surveillance_range_m > 0 or null [null: unlimited]}
     tracker:     {filter: ukf-batched | ukf | ekf | kf [ukf-batched],
                   track_timeout_s [10]}
                   (ukf-batched: the paper's UKF for all tracks in one numpy step,
@@ -179,12 +180,20 @@ class ResolutionConfig:
 
 @dataclass(frozen=True)
 class AdsbConfig:
-    """Channel model: per-message loss probability, latency, jitter, position noise (1 sigma)."""
+    """Channel model: per-message loss probability, latency, jitter, position noise (1 sigma).
+
+    surveillance_range_m: how far a UAV's receiver hears; None (the default) is
+    unlimited, the paper's perfect surveillance. A finite range is applied per
+    5 km tile of the key space (broadcaster.tiles), so a UAV receives only the
+    frames of senders in a tile within range: its cost grows with the traffic
+    around it, not with the fleet.
+    """
 
     loss: float = 0.0
     latency_s: float = 0.0
     latency_jitter_s: float = 0.0
     position_noise_m: float = 0.0
+    surveillance_range_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -634,7 +643,7 @@ def _parse_resolution(ctx: _Ctx, top: _Section) -> ResolutionConfig:
 
 def _parse_adsb(ctx: _Ctx, top: _Section) -> AdsbConfig:
     d = AdsbConfig()
-    keys = ("loss", "latency_s", "latency_jitter_s", "position_noise_m")
+    keys = ("loss", "latency_s", "latency_jitter_s", "position_noise_m", "surveillance_range_m")
     s = _section(ctx, top, "adsb", keys)
     if s is None:
         return d
@@ -643,6 +652,11 @@ def _parse_adsb(ctx: _Ctx, top: _Section) -> AdsbConfig:
         latency_s=s.get("latency_s", _non_negative, d.latency_s),
         latency_jitter_s=s.get("latency_jitter_s", _non_negative, d.latency_jitter_s),
         position_noise_m=s.get("position_noise_m", _non_negative, d.position_noise_m),
+        surveillance_range_m=(  # absent or null: unlimited
+            s.get("surveillance_range_m", _positive)
+            if s.data.get("surveillance_range_m") is not None
+            else None
+        ),
     )
 
 
@@ -941,6 +955,7 @@ def scenario_to_dict(s: Scenario, *, include_source: bool = True) -> dict[str, A
             "latency_s": s.adsb.latency_s,
             "latency_jitter_s": s.adsb.latency_jitter_s,
             "position_noise_m": s.adsb.position_noise_m,
+            "surveillance_range_m": s.adsb.surveillance_range_m,
         },
         "tracker": {"filter": s.tracker.filter, "track_timeout_s": s.tracker.track_timeout_s},
         "performance": {

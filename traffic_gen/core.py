@@ -15,6 +15,7 @@ from broadcaster.channel import ChannelModel
 from broadcaster.frames import TransmittedState, encode_frame
 from broadcaster.geo import GeoOrigin
 from broadcaster.schedule import SquitterSchedule
+from broadcaster.tiles import tile_of
 from traffic_gen.script import IntruderScript, IntruderState
 
 __all__ = ["TrafficCore", "TrafficFrame"]
@@ -26,6 +27,7 @@ class TrafficFrame:
     frame: bytes
     t_sent_s: float
     seq: int
+    tile: str  # where the intruder is: its key in the ADS-B key space
 
 
 class TrafficCore:
@@ -64,7 +66,8 @@ class TrafficCore:
                     0.0,
                 )
                 frame = encode_frame(due.kind, s.icao, s.callsign, tx, self.origin)
-                frames.append(TrafficFrame(s.icao, frame, due.t_s, self._seq[i]))
+                tile = tile_of(tx.x_m, tx.y_m)
+                frames.append(TrafficFrame(s.icao, frame, due.t_s, self._seq[i], tile))
                 self._seq[i] += 1
                 self.sent += 1
             truth.append(

@@ -47,14 +47,17 @@ class TrafficParticipant:
         self.core = core
 
     def hear(
-        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None
+        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None, tile: str
     ) -> None:
         """Scripted intruders hear nothing."""
+
+    def listening_tiles(self) -> frozenset[str] | None:
+        return frozenset()  # so in real time no frame is delivered to it at all
 
     def tick(self, step: int, t_s: float) -> TickOutput:
         frames, truth = self.core.step(t_s)
         return TickOutput(
-            frames=[(f.icao, f.frame, f.t_sent_s, f.seq) for f in frames],
+            frames=[(f.icao, f.frame, f.t_sent_s, f.seq, f.tile) for f in frames],
             truth={"aircraft": truth, "tracks": []},
             done=True,  # intruders never hold the run open
         )

@@ -31,6 +31,7 @@ from broadcaster.channel import ChannelModel
 from broadcaster.frames import TransmittedState, encode_frame
 from broadcaster.geo import GeoOrigin
 from broadcaster.schedule import SquitterSchedule
+from broadcaster.tiles import WIDE, tile_of, tiles_within
 from uav_agent.guidance import Guidance, GuidanceConfig, Intruder
 from uav_agent.kinematics import Limits, UavState, heading_of, step_toward
 from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
@@ -61,6 +62,10 @@ class AgentConfig:
     track_timeout_s: float = 10.0
     arrival_radius_m: float = 0.0  # 0: derived from speed and step
     track_record_interval_s: float = 1.0
+    # How far its receiver hears (m); None: unlimited, the paper's perfect surveillance.
+    # Applied per tile of the key space (broadcaster.tiles): what it hears is every
+    # sender in a tile that comes within this range.
+    surveillance_range_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -68,6 +73,7 @@ class OutFrame:
     frame: bytes
     t_sent_s: float
     seq: int
+    tile: str  # where the sender is: its key in the ADS-B key space
 
 
 @dataclass
@@ -113,6 +119,8 @@ class AgentCore:
         self.sent = 0
         self.delivered = 0
         self.lost = 0
+        self.out_of_range = 0
+        self._listening = tiles_within(*config.start_m, config.surveillance_range_m)
         self._seq = 0
         self._inbox: list[_Heard] = []
         self._known: set[int] = set()
@@ -131,8 +139,12 @@ class AgentCore:
         t_sent_s: float,
         step_sent: int,
         t_heard_s: float | None = None,
+        tile: str = WIDE,
     ) -> None:
         """A frame from the air (any order, any time); the channel model decides its fate.
+
+        `tile` is where its sender is; a tile out of the surveillance range is not
+        heard (counted as out_of_range): see listening_tiles.
 
         `t_heard_s` is the receiver's own simulated time at reception, given in
         real time: like a real receiver, the agent timestamps a frame when it
@@ -140,6 +152,9 @@ class AgentCore:
         stale instead of from the past. In lockstep it is None and the arrival
         time is the sender's time plus the channel latency, exactly.
         """
+        if self._listening is not None and tile not in self._listening:
+            self.out_of_range += 1
+            return
         arrival = self.config.channel.arrival_s(sender_icao, self.config.icao, seq, t_sent_s)
         if arrival is None:
             self.lost += 1
@@ -238,7 +253,14 @@ class AgentCore:
             "arrived": self.arrived,
         }
         self.step_index += 1
+        self._listening = tiles_within(
+            self.state.x_m, self.state.y_m, self.config.surveillance_range_m
+        )
         return StepOutput(t_s, frames, truth, events, tracks_out)
+
+    def listening_tiles(self) -> frozenset[str] | None:
+        """The ADS-B tiles within the surveillance range of where it is now; None: all."""
+        return self._listening
 
     def stats(self) -> dict[str, Any]:
         rx = self.receiver.stats
@@ -246,6 +268,7 @@ class AgentCore:
             "sent": self.sent,
             "delivered": self.delivered,
             "lost": self.lost,
+            "out_of_range": self.out_of_range,
             "decoded": rx.decoded_total,
             "pending": rx.pending,
             "rejected": dict(sorted(rx.rejected.items())),
@@ -325,7 +348,7 @@ class AgentCore:
             frame = encode_frame(
                 due.kind, self.config.icao, self.config.callsign, tx, self.config.origin
             )
-            frames.append(OutFrame(frame, due.t_s, self._seq))
+            frames.append(OutFrame(frame, due.t_s, self._seq, tile_of(tx.x_m, tx.y_m)))
             self._seq += 1
             self.sent += 1
         return frames

@@ -81,6 +81,11 @@ def agent_config_from_scenario(scenario: dict[str, Any], uav_id: str) -> AgentCo
         seed=int(scenario["seed"]),
         filter_name=str(trk["filter"]),
         track_timeout_s=float(trk["track_timeout_s"]),
+        surveillance_range_m=(
+            None
+            if adsb.get("surveillance_range_m") is None
+            else float(adsb["surveillance_range_m"])
+        ),
     )
 
 
@@ -91,9 +96,12 @@ class AgentParticipant:
         self.core = core
 
     def hear(
-        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None
+        self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None, tile: str
     ) -> None:
-        self.core.hear(frame, sender_icao, meta.seq, meta.t_sent_s, meta.step, t_heard_s)
+        self.core.hear(frame, sender_icao, meta.seq, meta.t_sent_s, meta.step, t_heard_s, tile)
+
+    def listening_tiles(self) -> frozenset[str] | None:
+        return self.core.listening_tiles()
 
     def tick(self, step: int, t_s: float) -> TickOutput:
         cfg = self.core.config
@@ -101,7 +109,7 @@ class AgentParticipant:
         aircraft = {"id": cfg.id, "kind": "uav", "icao": f"{cfg.icao:06X}", **out.truth}
         tracks = [{"observer": cfg.id, **t} for t in out.tracks]
         return TickOutput(
-            frames=[(cfg.icao, f.frame, f.t_sent_s, f.seq) for f in out.frames],
+            frames=[(cfg.icao, f.frame, f.t_sent_s, f.seq, f.tile) for f in out.frames],
             truth={"aircraft": [aircraft], "tracks": tracks},
             events=[{"id": cfg.id, **e} for e in out.events],
             done=self.core.arrived,

@@ -15,7 +15,8 @@ from broadcaster.keys import FrameMeta, RunKeys, validate_name
 def test_every_key_carries_the_run_id_and_classifies_back():
     keys = RunKeys("ring8-1a2b")
     cases = {
-        keys.adsb(0x4840D6): ("adsb", "4840D6"),
+        keys.adsb(0x4840D6, "3_-2"): ("adsb", "4840D6"),
+        keys.adsb(0x4840D6, "wide"): ("adsb", "4840D6"),
         keys.sync("uav3"): ("sync", "uav3"),
         keys.hello("runner"): ("hello", "runner"),
         keys.ctl: ("ctl", ""),
@@ -26,7 +27,9 @@ def test_every_key_carries_the_run_id_and_classifies_back():
     for key, expected in cases.items():
         assert key.startswith("uavsim/ring8-1a2b/")
         assert keys.classify(key) == expected
-    assert RunKeys("other").classify(keys.adsb(1)) == ("", "")
+    assert RunKeys("other").classify(keys.adsb(1, "0_0")) == ("", "")
+    # the shape before tiles is not a frame any more
+    assert keys.classify("uavsim/ring8-1a2b/air/adsb/4840D6") == ("", "")
 
 
 def test_frame_meta_round_trips():

@@ -384,7 +384,7 @@ def test_replay_sends_every_frame_in_order_to_zenoh_and_to_the_feed(recorded_gho
     got: list[tuple[str, bytes, FrameMeta]] = []
     with zenoh.open(conf) as session:
         sub = session.declare_subscriber(
-            "uavsim/replayed/air/adsb/*",
+            "uavsim/replayed/air/adsb/*/*",
             lambda s: got.append(
                 (str(s.key_expr), s.payload.to_bytes(), FrameMeta.unpack(s.attachment.to_bytes()))
             ),
@@ -437,7 +437,7 @@ def test_ingest_republishes_a_live_beast_feed_stamped_with_the_run_s_clock():
         zenoh.open(conf) as session,
     ):
         sub = session.declare_subscriber(
-            "uavsim/live/air/adsb/4840D6",
+            "uavsim/live/air/adsb/wide/4840D6",
             lambda s: got.append(
                 (time.monotonic() - t0, FrameMeta.unpack(s.attachment.to_bytes()))
             ),
@@ -448,7 +448,7 @@ def test_ingest_republishes_a_live_beast_feed_stamped_with_the_run_s_clock():
             i = 0
             while not stop.wait(0.02):
                 meta = FrameMeta(time.monotonic() - t0, i, -1)
-                session.put("uavsim/live/air/adsb/AAAAAA", run_frame, attachment=meta.pack())
+                session.put("uavsim/live/air/adsb/0_0/AAAAAA", run_frame, attachment=meta.pack())
                 i += 1
 
         clock = threading.Thread(target=transmit, daemon=True)

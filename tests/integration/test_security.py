@@ -132,7 +132,7 @@ INTRUDER = textwrap.dedent(
         lat, lon = plane_to_geodetic(1000.0, 0.0, origin)
         for odd in (False, True):
             frame = encode_airborne_position(0xGHOST, lat, lon, 400.0, odd=odd)
-            session.put(keys.adsb(0xGHOST), frame, attachment=FrameMeta(0.0, seq, -1).pack())
+            session.put(keys.adsb(0xGHOST, "0_0"), frame, attachment=FrameMeta(0.0, seq, -1).pack())
             seq += 1
         time.sleep(0.1)
     print("CONNECTED heard", len(heard), "fleet frames")

@@ -359,6 +359,7 @@ def test_adsb_last_cumulative_report_wins_and_sums() -> None:
         "sent": 150,
         "delivered": 200,
         "lost": 5,
+        "out_of_range": 0,
         "decoded": 190,
         "rejected": 5,
         "rejected_by_reason": {"cpr": 2, "crc": 3},
