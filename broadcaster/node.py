@@ -130,6 +130,7 @@ class Node:
         self._update_s: list[float] = []
         self._pending_pub_wall: list[float] = []
         self._tile_subs: dict[str, Any] = {}  # real time: tile -> its ADS-B subscriber
+        self._cpu_at_start_s = 0.0
 
     # ---------------------------------------------------------------- receive
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -327,6 +328,7 @@ class Node:
         n_steps = math.floor(s.duration_s / s.step_s + 1e-9) + 1
         wall_t0 = float(self._started.get("wall_t0", time.time()))
         self._wall_t0 = wall_t0
+        self._cpu_at_start_s = time.process_time()
         lockstep = s.clock == "lockstep"
         # Real time: nobody waits for markers, so one per simulated second (and every
         # tick once done) is enough for the recorder and the end; every peer receives
@@ -408,6 +410,7 @@ class Node:
             "frames_not_sent_late": self.frames_not_sent,
             "bad_samples": self.bad_samples,
             "cpu_s": time.process_time(),
+            "cpu_s_stepping": time.process_time() - self._cpu_at_start_s,
             "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
         }
         if s.clock != "lockstep":
