@@ -123,7 +123,7 @@ class Guidance:
             p_own, v_own, p_int, v_int, radius_m=radius_m, lookahead_s=self.config.lookahead_s
         )
         conflicts = []
-        for k in np.flatnonzero(found.conflict):
+        for k in np.flatnonzero(found.conflict).tolist():
             intruder = intruders[k]
             if found.los[k] and float((p_int[k] - p_own) @ (v_int[k] - v_own)) >= 0.0:
                 continue  # inside the radius but already opening: flying on is the cure
