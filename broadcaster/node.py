@@ -6,12 +6,15 @@ a small adapter) one tick at a time. The protocol, measured sound on these
 machines (DESIGN.md, "Lockstep over Zenoh"):
 
 1. Start-up. Declare the liveliness token `alive/<id>`, one subscriber on
-   `air/**` (frames, markers, hellos and control in one FIFO, so one order),
-   and a liveliness subscriber. Then say hello every 50 ms on `hello/<id>`
-   with the ids heard so far, until the runner's `start` arrives. The runner
-   sends `start` only once every process has heard every other and the
-   runner: a put made before a peer's subscription has reached the publisher
-   is lost silently, the two-way hello rules that out.
+   `air/**` (frames, markers, hellos and control in one FIFO, so one order;
+   in real time, where order does not matter, one each for hellos, markers
+   and control, and one per ADS-B tile the participant listens to, followed
+   as it moves: see broadcaster.tiles), and a liveliness subscriber. Then
+   say hello every 50 ms on `hello/<id>` with the ids heard so far, until
+   the runner's `start` arrives. The runner sends `start` only once every
+   process has heard every other and the runner: a put made before a peer's
+   subscription has reached the publisher is lost silently, the two-way
+   hello rules that out.
 2. Lockstep (default). Tick k at t_k = k * step_s: the participant consumes
    what it has heard, publishes its events, truth and frames, and then the
    end-of-step marker `sync/<id>` = (k, done) from the same session at the
@@ -50,7 +53,15 @@ import zenoh
 
 from broadcaster.keys import FrameMeta, RunKeys
 
-__all__ = ["TRAFFIC_ID", "Node", "NodeSettings", "Participant", "TickOutput", "process_ids"]
+__all__ = [
+    "TRAFFIC_ID",
+    "Node",
+    "NodeSettings",
+    "Participant",
+    "TickOutput",
+    "lockstep_settings",
+    "process_ids",
+]
 
 log = logging.getLogger(__name__)
 
