@@ -246,6 +246,12 @@ ERRORS = [
     ),
     ("inf duration", _set("duration_s", math.inf), "duration_s:", "inf must be a finite"),
     ("negative duration", _set("duration_s", -3), "duration_s:", "-3 must be a finite number > 0"),
+    (
+        "zero surveillance range",
+        _set("adsb.surveillance_range_m", 0),
+        "adsb.surveillance_range_m:",
+        "0 must be a finite number > 0",
+    ),
     ("negative latency", _set("adsb.latency_s", -0.1), "adsb.latency_s:", ">= 0"),
     ("step too long", _set("step_s", 2), "step_s:", "> 0 and <= 1"),
     ("step longer than run", _set("duration_s", 0.05), "step_s:", "<= duration_s"),
