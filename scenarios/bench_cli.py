@@ -25,6 +25,9 @@ __all__ = ["BENCHES", "main"]
 
 BENCH_DIR = Path(__file__).resolve().parents[1] / "bench"
 
+# sparse airspace with a 10 km surveillance range, against the unlimited range
+_RANGED = ["--spacing-m", "10000", "--range-m", "10000", "--compare-unlimited"]
+
 # name -> (script, quick arguments, full arguments as in BENCHMARKS.md)
 BENCHES: dict[str, tuple[str, list[str], list[str]]] = {
     "codec": ("bench_codec.py", ["--frames-per-kind", "5000", "--repeat", "3"], []),
@@ -39,7 +42,11 @@ BENCHES: dict[str, tuple[str, list[str], list[str]]] = {
         [],
     ),
     "lockstep": ("bench_lockstep.py", ["--scenarios", "paper_heading", "ring8"], []),
-    "realtime": ("bench_realtime.py", ["--agents", "10", "20", "--duration-s", "30"], []),
+    "realtime": (
+        "bench_realtime.py",
+        ["--agents", "10", "20", "--duration-s", "30", *_RANGED],
+        ["--agents", "10", "20", "30", "50", *_RANGED],
+    ),
 }
 
 
