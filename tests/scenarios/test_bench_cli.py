@@ -25,7 +25,17 @@ def test_bench_codec_prints_its_figure_beside_baseline_and_target(tmp_path):
     proc = bench("codec", "--json", str(out))
     assert proc.returncode == 0, proc.stderr
     header, rule, row = proc.stdout.splitlines()[1:4]
-    assert header.split() == "bench figure value baseline (same run) ratio target met".split()
+    assert header.split() == [
+        "bench",
+        "figure",
+        "value",
+        "baseline",
+        "(same",
+        "run)",
+        "ratio",
+        "target",
+        "met",
+    ]
     assert set(rule) <= {"-", " "}
     assert row.startswith("codec") and "pyModeS decode" in row and "ratio >= 1" in row
     (figure,) = json.loads(out.read_text())
