@@ -194,7 +194,12 @@ def main(argv: list[str] | None = None) -> int:
                 "baseline": f"tried {', '.join(str(r['agents']) for r in main_rows)}",
                 "ratio": None,
                 "target": ">= 50",
-                "met": fleet >= 50 and args.time_scale >= 1.0,
+                # not judged when every fleet tried kept up but none was as large as 50
+                "met": (
+                    None
+                    if fleet == main_rows[-1]["agents"] < 50
+                    else fleet >= 50 and args.time_scale >= 1.0
+                ),
             },
             {
                 "figure": f"peak RSS per agent MB, {first['agents']} agents",
