@@ -75,7 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--full",
         action="store_true",
-        help="each script's own defaults, as in BENCHMARKS.md (about half an hour)",
+        help="the full-size settings recorded in BENCHMARKS.md (about half an hour)",
     )
     parser.add_argument("--json", type=Path, help="also write every figure here as JSON")
     return parser
