@@ -123,7 +123,9 @@ def test_non_finite_speed_with_explicit_subtype(encoder: str, field: str, subtyp
 @pytest.mark.parametrize("bad", ["1.0", True, None, [1.0], 1 + 2j])
 def test_number_of_wrong_type(encoder: str, field: str, _: str, bad: object) -> None:
     if bad is None and field in ("vrate_fpm", "gnss_baro_diff_ft"):
-        pytest.skip("None means 'no data' for this field")
+        # None means 'no data' for these fields: a valid frame, not an error
+        assert len(ENCODERS[encoder](**{field: bad})) == 14
+        return
     with pytest.raises(FieldTypeError, match=rf"^{field}: .* is not a number"):
         ENCODERS[encoder](**{field: bad})
 
