@@ -15,12 +15,13 @@
 # lines, 70 of the 190 UAV pairs and 11 of the 60 UAV-intruder pairs
 # (intruders on their initial heading) would come closer than R. What the avoidance
 # achieves is what this scenario measures; it is not asserted here.
-# Measured end to end (`uavsim run converging20`, commit b8639fd): NOT resolved well.
-# 869 advisories (444 "infeasible", 206 heading, 163 speed, 56 compound); 4 counted
-# pairs lost separation (u00/x_waypoints min 370 m, u02/x_straight 417 m, u02/u09
-# 537 m, u09/u12 574 m); only 8 of 20 UAVs reached their goals by t = 860 s, detours
-# up to 36.5 km. Wall time 1,180 s on a 2-core machine that was heavily loaded
-# (load average about 30) by other work; expect it to be several times faster alone.
+# Measured (2026-12-15, `scenarios.inprocess.run_in_process`, which gives the
+# distributed lockstep run's result): NOT resolved. 854 advisories (307
+# "infeasible", 249 compound, 208 heading, 90 speed); 7 pairs lost separation
+# (u02/u09, u02/x_straight, u04/u05, u04/u10, u04/u17, u06/u17, u07/u08), the
+# closest at 114 m; 192 s of wall time in one process. The guidance of commit
+# b8639fd gave 4 pairs (distributed run). Pairwise velocity obstacles in a crowd
+# of twenty converging UAVs need a cooperative planner.
 name: converging20
 description: Twenty 25-40 m/s UAVs converging across a 20 km field with three scripted intruders; R = 1 km (seeded, generated).
 seed: 20
