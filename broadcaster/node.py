@@ -141,6 +141,7 @@ class Node:
         self._update_s: list[float] = []
         self._pending_pub_wall: list[float] = []
         self._tile_subs: dict[str, Any] = {}  # real time: tile -> its ADS-B subscriber
+        self._tiles: frozenset[str] | None = None  # the tiles those subscribers cover
         self._cpu_at_start_s = 0.0
 
     # ---------------------------------------------------------------- receive
@@ -294,6 +295,9 @@ class Node:
         participant drops what is out of range itself, the same frames.
         """
         tiles = participant.listening_tiles()
+        if self._tile_subs and tiles == self._tiles:
+            return  # the usual tick: still in the same tiles
+        self._tiles = tiles
         wanted = (
             {"*": self.keys.adsb_all}
             if tiles is None
