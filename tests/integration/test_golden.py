@@ -1,0 +1,72 @@
+"""Every library scenario gives the results recorded before the house was rebuilt.
+
+Behaviour must not change while the code moves: for each scenario the real distributed
+``uavsim run`` (lockstep, so its results are a pure function of the file and its seed)
+must write the same ``summary.json`` (wall-clock time aside) and ``events.jsonl``, byte
+for byte, and a ``trajectories.csv`` with the same SHA-256, as recorded in
+``tests/golden/<name>/`` by ``tests/golden/record.py``. A change that moves results on
+purpose re-records them in the same commit and says why.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+GOLDEN = REPO / "tests" / "golden"
+sys.path.insert(0, str(GOLDEN))
+from record import comparable_summary, digest  # noqa: E402
+
+QUICK = [
+    "head_on",
+    "showcase_speed",
+    "showcase_heading",
+    "showcase_compound",
+    "showcase_heading_pair",
+    "paper_speed",
+    "paper_heading",
+    "paper_compound",
+    "tracking_5_1",
+]
+LONG = ["ring8", "ring8_dense", "converging20"]
+
+
+def test_every_library_scenario_has_a_golden_record() -> None:
+    library = {p.stem for p in (REPO / "scenarios").glob("*.yaml")}
+    assert library == set(QUICK) | set(LONG)
+    assert all((GOLDEN / name / "summary.json").is_file() for name in library)
+
+
+def _diff(expected: str, got: str, name: str) -> str:
+    lines = difflib.unified_diff(
+        expected.splitlines(), got.splitlines(), f"golden/{name}", "this run", lineterm="", n=1
+    )
+    return "\n".join(list(lines)[:40])
+
+
+@pytest.mark.parametrize("name", QUICK + [pytest.param(n, marks=pytest.mark.slow) for n in LONG])
+def test_scenario_results_are_unchanged(name: str, tmp_path: Path) -> None:
+    out = tmp_path / name
+    proc = subprocess.run(
+        [sys.executable, "-m", "scenarios.cli", "run", f"scenarios/{name}.yaml"]
+        + ["--out", str(out)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=1200,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    gold = GOLDEN / name
+    expected, got = (gold / "summary.json").read_text(), comparable_summary(out / "summary.json")
+    assert got == expected, "summary.json differs:\n" + _diff(expected, got, "summary.json")
+    expected, got = (gold / "events.jsonl").read_text(), (out / "events.jsonl").read_text()
+    assert got == expected, "events.jsonl differs:\n" + _diff(expected, got, "events.jsonl")
+    assert digest(out / "trajectories.csv") == json.loads(
+        (gold / "trajectories.json").read_text()
+    ), "trajectories.csv differs from the recorded one"
