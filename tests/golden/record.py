@@ -53,8 +53,15 @@ def main(argv: list[str]) -> int:
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / name
             proc = subprocess.run(
-                [sys.executable, "-m", "scenarios.cli", "run", f"scenarios/{name}.yaml"]
-                + ["--out", str(out)],
+                [
+                    sys.executable,
+                    "-m",
+                    "scenarios.cli",
+                    "run",
+                    f"scenarios/{name}.yaml",
+                    "--out",
+                    out,
+                ],
                 cwd=REPO,
                 capture_output=True,
                 text=True,

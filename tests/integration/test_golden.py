@@ -54,8 +54,7 @@ def _diff(expected: str, got: str, name: str) -> str:
 def test_scenario_results_are_unchanged(name: str, tmp_path: Path) -> None:
     out = tmp_path / name
     proc = subprocess.run(
-        [sys.executable, "-m", "scenarios.cli", "run", f"scenarios/{name}.yaml"]
-        + ["--out", str(out)],
+        [sys.executable, "-m", "scenarios.cli", "run", f"scenarios/{name}.yaml", "--out", out],
         cwd=REPO,
         capture_output=True,
         text=True,
