@@ -1,7 +1,7 @@
 """Geographic tiles of the ADS-B key space: an agent receives only what is in range.
 
 Every squitter is published under the tile its sender is in (``air/adsb/<tile>/<ICAO>``,
-see :mod:`broadcaster.keys`), a square of ``TILE_M`` on the scenario's local plane
+see :mod:`broadcaster.bus.keys`), a square of ``TILE_M`` on the scenario's local plane
 (x east, y north, metres around the scenario origin), named ``"<i>_<j>"`` with
 ``i = floor(x / TILE_M)``, ``j = floor(y / TILE_M)``. An agent with a finite
 surveillance range (the range of its receiver) listens to every tile that comes

@@ -116,7 +116,7 @@ def _cmd_agent(args: argparse.Namespace) -> int:
 
 
 def _cmd_router(args: argparse.Namespace) -> int:
-    from broadcaster.router import main as router_main
+    from broadcaster.bus.router import main as router_main
 
     return router_main(args.rest)
 

@@ -38,8 +38,8 @@ from typing import Any
 
 import yaml
 
-from broadcaster.node import NodeSettings
-from broadcaster.zenoh_io import TlsFiles, make_config
+from broadcaster.bus.node import NodeSettings
+from broadcaster.bus.zenoh_io import TlsFiles, make_config
 from scenarios.schema import ScenarioError, parse_scenario, scenario_to_dict
 
 __all__ = ["AgentFile", "load_agent_file", "main"]

@@ -12,7 +12,7 @@
 :class:`RunHooks` does what they ask around :func:`scenarios.runner.run_scenario`.
 
 `uavsim run --feed` starts the feed as a child process (`python -m
-broadcaster.feed_server`, the very command `uavsim feed` runs), connected as a
+broadcaster.feeds.server`, the very command `uavsim feed` runs), connected as a
 Zenoh client to the runner's router, once the router is up and before any
 agent starts (RunOptions.on_ready). A child rather than a thread in the
 runner: the runner is the hub every frame of the run goes through and its
@@ -37,9 +37,9 @@ import sys
 import time
 from typing import Any
 
-from broadcaster import feed_server
-from broadcaster.feed_server import FeedServerError, add_feed_arguments, feed_argv
-from broadcaster.keys import validate_name
+from broadcaster.bus.keys import validate_name
+from broadcaster.feeds import server as feed_server
+from broadcaster.feeds.server import FeedServerError, add_feed_arguments, feed_argv
 from scenarios import ingest, replay
 
 __all__ = ["RunHooks", "add_run_arguments", "register"]
@@ -115,7 +115,7 @@ class RunHooks:
         argv = [
             sys.executable,
             "-m",
-            "broadcaster.feed_server",
+            "broadcaster.feeds.server",
             "--run",
             run_id,
             *feed_argv(self.args),

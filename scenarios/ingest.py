@@ -63,7 +63,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from broadcaster.feeds import (
+from broadcaster.bus.keys import RunKeys, validate_name
+from broadcaster.bus.wire import FrameMeta
+from broadcaster.feeds.formats import (
     ADSB_CLOCK_HZ,
     BEAST_TYPE_MODE_AC,
     AvrLineSplitter,
@@ -72,7 +74,6 @@ from broadcaster.feeds import (
     adsb_icao,
     parse_avr,
 )
-from broadcaster.keys import FrameMeta, RunKeys, validate_name
 from broadcaster.tiles import WIDE
 
 __all__ = [
@@ -224,7 +225,7 @@ def parse_host_port(option: str, text: str) -> tuple[str, int]:
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
-    from broadcaster.zenoh_io import add_zenoh_args
+    from broadcaster.bus.zenoh_io import add_zenoh_args
 
     parser = parser or argparse.ArgumentParser(prog=PREFIX)
     parser.description = (
@@ -360,7 +361,7 @@ def _fail(message: object) -> int:
 
 def run_from_args(args: argparse.Namespace) -> int:
     """The `uavsim ingest` command; returns its exit code."""
-    from broadcaster.zenoh_io import config_from_args
+    from broadcaster.bus.zenoh_io import config_from_args
 
     logging.basicConfig(
         level=str(args.log_level).upper(), format="%(asctime)s ingest %(levelname)s %(message)s"
@@ -402,7 +403,7 @@ class _Ingest:
             with contextlib.suppress(Exception):
                 att = sample.attachment
                 if att is not None:
-                    clock.observe(FrameMeta.unpack(att.to_bytes()).t_sent_s, time.monotonic())
+                    clock.observe(FrameMeta.decode(att.to_bytes()).t_sent_s, time.monotonic())
 
         try:
             with zenoh.open(self.config) as session:
@@ -484,7 +485,7 @@ class _Ingest:
         session.put(
             self.keys.adsb(icao, WIDE),
             frame,
-            attachment=meta.pack(),
+            attachment=meta.encode(),
             congestion_control=zenoh.CongestionControl.BLOCK,
             priority=zenoh.Priority.DATA,
         )

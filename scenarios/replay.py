@@ -31,15 +31,16 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from broadcaster.feed_server import (
+from broadcaster.bus.keys import RunKeys, validate_name
+from broadcaster.bus.wire import FrameMeta
+from broadcaster.feeds.formats import adsb_icao
+from broadcaster.feeds.server import (
     FeedServer,
     FeedServerError,
     add_feed_arguments,
     describe,
     settings_from_args,
 )
-from broadcaster.feeds import adsb_icao
-from broadcaster.keys import FrameMeta, RunKeys, validate_name
 from broadcaster.tiles import WIDE
 from scenarios.record import AdsbLogLine, RecordFormatError, read_adsb_log
 
@@ -70,7 +71,7 @@ def load_frames(run_dir: Path) -> tuple[list[AdsbLogLine], str]:
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
-    from broadcaster.zenoh_io import add_zenoh_args
+    from broadcaster.bus.zenoh_io import add_zenoh_args
 
     parser = parser or argparse.ArgumentParser(prog=PREFIX)
     parser.description = (
@@ -125,7 +126,7 @@ def _fail(message: object) -> int:
 
 def run_from_args(args: argparse.Namespace) -> int:
     """The `uavsim replay` command; returns its exit code."""
-    from broadcaster.zenoh_io import config_from_args
+    from broadcaster.bus.zenoh_io import config_from_args
 
     try:
         speed = _number("--speed", args.speed, strict=True)
@@ -217,7 +218,7 @@ def _replay(
                         continue
                     meta = FrameMeta(line.t_s, seq[icao], -1)
                     seq[icao] += 1
-                    publishers[icao].put(line.frame, attachment=meta.pack())
+                    publishers[icao].put(line.frame, attachment=meta.encode())
                     if server is not None:
                         server.publish(line.t_s, line.frame)
                     sent += 1

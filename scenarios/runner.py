@@ -35,9 +35,19 @@ from typing import IO, Any
 
 import zenoh
 
-from broadcaster.keys import FrameMeta, RunKeys
-from broadcaster.node import TRAFFIC_ID, process_ids
-from broadcaster.zenoh_io import make_config, zenoh_argv
+from broadcaster.bus.keys import KeyKind, RunKeys
+from broadcaster.bus.node import TRAFFIC_ID, process_ids
+from broadcaster.bus.wire import (
+    Ctl,
+    CtlCommand,
+    EventMessage,
+    FrameMeta,
+    Hello,
+    Sync,
+    TruthMessage,
+    decode_event,
+)
+from broadcaster.bus.zenoh_io import make_config, zenoh_argv
 from scenarios.metrics import summarise
 from scenarios.record import AdsbStats, Event, Fault, Record, TrackSample, TruthSample
 from scenarios.report import format_table, write_outputs
@@ -158,16 +168,19 @@ class _Recorder:
             log.debug("runner: dropped bad sample on %s", key, exc_info=True)
 
     def _handle(self, key: str, payload: bytes, attachment: bytes | None) -> None:
-        kind, name = self.keys.classify(key)
-        if kind == "adsb":
-            meta = FrameMeta.unpack(attachment or b"")
+        parsed = self.keys.parse(key)
+        if parsed is None:
+            return
+        kind, name = parsed.kind, parsed.name
+        if kind is KeyKind.ADSB:
+            meta = FrameMeta.decode(attachment or b"")
             self.record.add_adsb_frame(meta.t_sent_s, payload)
             self._journal("adsb", {"t_s": meta.t_sent_s, "hex": payload.hex().upper()})
-        elif kind == "truth":
-            msg = json.loads(payload)
-            t_s = float(msg["t_s"])
+        elif kind is KeyKind.TRUTH:
+            truth = TruthMessage.decode(payload)
+            t_s = truth.t_s
             self.sim_time_s = max(self.sim_time_s, t_s)
-            for a in msg["aircraft"]:
+            for a in truth.body["aircraft"]:
                 self.record.add_truth(
                     TruthSample(
                         t_s,
@@ -184,7 +197,7 @@ class _Recorder:
                     )
                 )
                 self._check_los(t_s, a)
-            for tr in msg.get("tracks", []):
+            for tr in truth.body.get("tracks", []):
                 self.record.add_track(
                     TrackSample(
                         t_s,
@@ -197,11 +210,11 @@ class _Recorder:
                         tr["vy_mps"],
                     )
                 )
-            self._journal("truth", msg)
-        elif kind == "event":
-            msg = json.loads(payload)
-            if msg.get("final"):
-                record = msg["record"]
+            self._journal("truth", truth.as_dict())
+        elif kind is KeyKind.EVENT:
+            msg = decode_event(payload)
+            if not isinstance(msg, EventMessage):
+                record = dict(msg.record)
                 self.final[name] = record
                 adsb = record.get("adsb", {})
                 if "delivered" in adsb:
@@ -218,18 +231,18 @@ class _Recorder:
                     )
                 self._journal("final", {"id": name, "record": record})
                 return
-            t_s = float(msg["t_s"])
-            for e in msg["events"]:
+            t_s = msg.t_s
+            for e in msg.events:
                 data = {k: v for k, v in e.items() if k not in ("id", "kind")}
                 self.record.add_event(Event(t_s, e["id"], e["kind"], data))
                 if e["kind"] == "conflict_detected":
                     self.conflicts += 1
-            self._journal("events", msg)
-        elif kind == "sync":
-            step = int.from_bytes(payload[:8], "little", signed=True)
+            self._journal("events", msg.as_dict())
+        elif kind is KeyKind.SYNC:
+            step = Sync.decode(payload).step
             self.synced[name] = max(self.synced.get(name, -1), step)
-        elif kind == "hello":
-            self.hello[name] = set(json.loads(payload))
+        elif kind is KeyKind.HELLO:
+            self.hello[name] = set(Hello.decode(payload).heard)
 
     def _check_los(self, t_s: float, a: dict[str, Any]) -> None:
         me = a["id"]
@@ -294,12 +307,11 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
 
     def on_alive(sample: zenoh.Sample) -> None:
         with contextlib.suppress(Exception):
-            inbox.put(
-                (
-                    "@alive" if sample.kind == zenoh.SampleKind.PUT else "@gone",
-                    str(sample.key_expr).rsplit("/", 1)[-1],
+            parsed = keys.parse(str(sample.key_expr))
+            if parsed is not None:
+                inbox.put(
+                    ("@alive" if sample.kind == zenoh.SampleKind.PUT else "@gone", parsed.name)
                 )
-            )
 
     stop = {"requested": False}
 
@@ -441,13 +453,13 @@ def _start(
     while not stop["requested"]:
         now = time.monotonic()
         if now >= next_hello:
-            session.put(keys.hello(RUNNER_ID), json.dumps(sorted(recorder.hello)).encode())
+            session.put(keys.hello(RUNNER_ID), Hello(frozenset(recorder.hello)).encode())
             next_hello = now + 0.05
         _drain(recorder, inbox, 0.02, lambda _pid: None)
         if all(everyone - {p} <= recorder.hello.get(p, set()) for p in procs_ids):
             session.put(
                 keys.ctl,
-                json.dumps({"cmd": "start", "wall_t0": time.time() + 0.1}).encode(),
+                Ctl(CtlCommand.START, wall_t0=time.time() + 0.1).encode(),
                 congestion_control=zenoh.CongestionControl.BLOCK,
             )
             return True
@@ -494,7 +506,7 @@ def _record(
         suspects.pop(pid, None)
         t_s = _last_t(recorder, pid, scenario)
         faults.append(Fault(t_s, pid, kind, detail))
-        session.put(keys.ctl, json.dumps({"cmd": "peer_gone", "id": pid}).encode())
+        session.put(keys.ctl, Ctl(CtlCommand.PEER_GONE, peer=pid).encode())
         log.warning("process %s %s at t=%.1f s", pid, kind, t_s)
 
     last_activity = time.monotonic()
@@ -522,7 +534,7 @@ def _record(
         if all(pid in recorder.final or pid in recorder.gone for pid in procs_ids):
             break
         if stop["requested"] and not stop_sent:
-            session.put(keys.ctl, json.dumps({"cmd": "stop"}).encode())
+            session.put(keys.ctl, Ctl(CtlCommand.STOP).encode())
             stop_sent = True
         if time.monotonic() - last_activity > options.stall_timeout_s:
             for pid in procs_ids:

@@ -9,11 +9,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from broadcaster.bus.node import TRAFFIC_ID, Node, TickOutput, lockstep_settings
+from broadcaster.bus.wire import FrameMeta
+from broadcaster.bus.zenoh_io import add_zenoh_args, config_from_args
 from broadcaster.channel import ChannelModel
 from broadcaster.geo import GeoOrigin
-from broadcaster.keys import FrameMeta
-from broadcaster.node import TRAFFIC_ID, Node, TickOutput, lockstep_settings
-from broadcaster.zenoh_io import add_zenoh_args, config_from_args
 from traffic_gen.core import TrafficCore
 from traffic_gen.script import script_from_dict
 

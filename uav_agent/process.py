@@ -1,7 +1,7 @@
 """`python -m uav_agent` / `uavsim agent`: one cooperative UAV as its own process.
 
 A thin shell: parse arguments, build the pure `AgentCore` from the scenario,
-and hand it to the `broadcaster.node.Node` that owns Zenoh and the clock.
+and hand it to the `broadcaster.bus.node.Node` that owns Zenoh and the clock.
 """
 
 from __future__ import annotations
@@ -14,11 +14,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from broadcaster.bus.node import Node, NodeSettings, TickOutput, lockstep_settings
+from broadcaster.bus.wire import FrameMeta
+from broadcaster.bus.zenoh_io import add_zenoh_args, config_from_args
 from broadcaster.channel import ChannelModel
 from broadcaster.geo import GeoOrigin
-from broadcaster.keys import FrameMeta
-from broadcaster.node import Node, NodeSettings, TickOutput, lockstep_settings
-from broadcaster.zenoh_io import add_zenoh_args, config_from_args
 from uav_agent.core import AgentConfig, AgentCore
 from uav_agent.guidance import GuidanceConfig
 from uav_agent.kinematics import Limits

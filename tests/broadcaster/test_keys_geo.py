@@ -2,6 +2,8 @@ import math
 
 import pytest
 
+from broadcaster.bus.keys import RunKeys, validate_name
+from broadcaster.bus.wire import FrameMeta
 from broadcaster.geo import (
     GeoOrigin,
     enu_to_geodetic,
@@ -9,7 +11,6 @@ from broadcaster.geo import (
     geodetic_to_plane,
     plane_to_geodetic,
 )
-from broadcaster.keys import FrameMeta, RunKeys, validate_name
 
 
 def test_every_key_carries_the_run_id_and_classifies_back():
@@ -34,7 +35,7 @@ def test_every_key_carries_the_run_id_and_classifies_back():
 
 def test_frame_meta_round_trips():
     meta = FrameMeta(123.456789, 2**40 + 3, 1234)
-    assert FrameMeta.unpack(meta.pack()) == meta
+    assert FrameMeta.decode(meta.encode()) == meta
 
 
 @pytest.mark.parametrize("bad", ["", "a/b", "a*", "x" * 65, "sp ace"])

@@ -24,9 +24,9 @@ from pathlib import Path
 import pytest
 import zenoh
 
-from broadcaster.feeds import BeastParser, adsb_icao
+from broadcaster.bus.wire import FrameMeta
+from broadcaster.feeds.formats import BeastParser, adsb_icao
 from broadcaster.geo import GeoOrigin, geodetic_to_plane
-from broadcaster.keys import FrameMeta
 from scenarios.cli import main as uavsim_main
 from scenarios.record import read_adsb_log, read_events_jsonl, read_trajectories_csv
 
@@ -386,7 +386,7 @@ def test_replay_sends_every_frame_in_order_to_zenoh_and_to_the_feed(recorded_gho
         sub = session.declare_subscriber(
             "uavsim/replayed/air/adsb/*/*",
             lambda s: got.append(
-                (str(s.key_expr), s.payload.to_bytes(), FrameMeta.unpack(s.attachment.to_bytes()))
+                (str(s.key_expr), s.payload.to_bytes(), FrameMeta.decode(s.attachment.to_bytes()))
             ),
         )
         replay = subprocess.Popen(
@@ -419,7 +419,7 @@ def test_ingest_republishes_a_live_beast_feed_stamped_with_the_run_s_clock():
     """A "receiver" (our feed server on a free port) and a stand-in run that transmits
     a frame every 20 ms with a simulated clock at 1x; the ingest reads the receiver."""
     from broadcaster.adsb import encode_identification
-    from broadcaster.feed_server import FeedServer, FeedSettings
+    from broadcaster.feeds.server import FeedServer, FeedSettings
 
     zport = free_port()
     conf = zenoh.Config()
@@ -439,7 +439,7 @@ def test_ingest_republishes_a_live_beast_feed_stamped_with_the_run_s_clock():
         sub = session.declare_subscriber(
             "uavsim/live/air/adsb/wide/4840D6",
             lambda s: got.append(
-                (time.monotonic() - t0, FrameMeta.unpack(s.attachment.to_bytes()))
+                (time.monotonic() - t0, FrameMeta.decode(s.attachment.to_bytes()))
             ),
         )
         stop = threading.Event()
@@ -448,7 +448,7 @@ def test_ingest_republishes_a_live_beast_feed_stamped_with_the_run_s_clock():
             i = 0
             while not stop.wait(0.02):
                 meta = FrameMeta(time.monotonic() - t0, i, -1)
-                session.put("uavsim/live/air/adsb/0_0/AAAAAA", run_frame, attachment=meta.pack())
+                session.put("uavsim/live/air/adsb/0_0/AAAAAA", run_frame, attachment=meta.encode())
                 i += 1
 
         clock = threading.Thread(target=transmit, daemon=True)

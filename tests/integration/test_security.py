@@ -111,8 +111,9 @@ INTRUDER = textwrap.dedent(
     import json, sys, time, zenoh
     from broadcaster.adsb import encode_airborne_position
     from broadcaster.geo import GeoOrigin, plane_to_geodetic
-    from broadcaster.keys import FrameMeta, RunKeys
-    from broadcaster.zenoh_io import TlsFiles, make_config
+    from broadcaster.bus.keys import RunKeys
+    from broadcaster.bus.wire import FrameMeta
+    from broadcaster.bus.zenoh_io import TlsFiles, make_config
     folder, name, ca, endpoint, run, seconds = sys.argv[1:7]
     tls = TlsFiles(f"{folder}/{ca}.pem", f"{folder}/{name}.pem", f"{folder}/{name}.key")
     try:
@@ -132,7 +133,8 @@ INTRUDER = textwrap.dedent(
         lat, lon = plane_to_geodetic(1000.0, 0.0, origin)
         for odd in (False, True):
             frame = encode_airborne_position(0xGHOST, lat, lon, 400.0, odd=odd)
-            session.put(keys.adsb(0xGHOST, "0_0"), frame, attachment=FrameMeta(0.0, seq, -1).pack())
+            meta = FrameMeta(0.0, seq, -1).encode()
+            session.put(keys.adsb(0xGHOST, "0_0"), frame, attachment=meta)
             seq += 1
         time.sleep(0.1)
     print("CONNECTED heard", len(heard), "fleet frames")

@@ -55,7 +55,7 @@ def test_no_core_module_imports_zenoh():
         "broadcaster.schedule",
         "broadcaster.channel",
         "broadcaster.frames",
-        "broadcaster.keys",
+        "broadcaster.bus.keys",
         "uav_agent.reception",
         "uav_agent.tracking",
         "uav_agent.vo",

@@ -35,7 +35,7 @@ def make(uav_id: str, icao: int, start, heading_deg: float, goal, channel=None) 
 
 
 def fly(cores: list[AgentCore], duration_s: float, step_s: float = 0.1):
-    """The lockstep loop of broadcaster.node in one process: frames of step k are heard by k+1."""
+    """The lockstep loop of broadcaster.bus.node in one process: step k frames are heard by k+1."""
     events = {c.config.id: [] for c in cores}
     min_sep = math.inf
     for k in range(int(duration_s / step_s) + 1):

@@ -1,7 +1,7 @@
 """The wire formats of ADS-B tools: Beast binary, AVR text, SBS/BaseStation.
 
 Pure functions and small stateful codecs, no sockets, no Zenoh, no clock: time
-comes in as simulated seconds. ``broadcaster.feed_server`` serves these over
+comes in as simulated seconds. ``broadcaster.feeds.server`` serves these over
 TCP; ``scenarios.ingest`` parses them back. Conventional ports (dump1090):
 30002 AVR raw out, 30003 SBS out, 30005 Beast out, 30001 raw in.
 

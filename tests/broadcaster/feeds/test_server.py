@@ -1,4 +1,4 @@
-"""broadcaster.feed_server.FeedServer: real TCP clients on loopback, no Zenoh."""
+"""broadcaster.feeds.server.FeedServer: real TCP clients on loopback, no Zenoh."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import time
 import pytest
 
 from broadcaster.adsb import encode_airborne_position, encode_identification
-from broadcaster.feed_server import FeedServer, FeedServerError, FeedSettings
-from broadcaster.feeds import BeastParser, counter_of
+from broadcaster.feeds.formats import BeastParser, counter_of
+from broadcaster.feeds.server import FeedServer, FeedServerError, FeedSettings
 
 FRAME = encode_identification(0x4840D6, "KLM1023")
 
@@ -127,7 +127,7 @@ def test_a_client_that_never_reads_is_dropped_and_never_blocks_the_others():
 
 
 def test_clients_that_disconnect_are_removed_cleanly(caplog):
-    caplog.set_level(logging.INFO, logger="broadcaster.feed_server")
+    caplog.set_level(logging.INFO, logger="broadcaster.feeds.server")
     with FeedServer(settings(ports={"beast": 0})) as server:
         stay = Reader(connect(server, "beast"))
         stay.start()

@@ -1,4 +1,4 @@
-"""broadcaster.feeds: Beast, AVR and SBS formats, checked against pyModeS's own parsers."""
+"""broadcaster.feeds.formats: Beast, AVR and SBS formats, checked against pyModeS's own parsers."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from broadcaster.adsb import (
     encode_airborne_velocity,
     encode_identification,
 )
-from broadcaster.feeds import (
+from broadcaster.feeds.formats import (
     ADSB_CLOCK_HZ,
     COUNTER_MODULUS,
     SBS_FIELD_COUNT,

@@ -4,15 +4,20 @@ Every key carries the run id, so concurrent runs on one network stay apart::
 
     uavsim/<run>/air/adsb/<tile>/<ICAO>
                                    one squitter: payload = the 14 raw bytes of the
-                                   112-bit DF17 frame; attachment = FrameMeta; <tile>
-                                   is where the sender is (broadcaster.tiles)
-    uavsim/<run>/air/sync/<id>     lockstep end-of-step marker of process <id>
-                                   (payload: step index, 8 bytes little-endian)
-    uavsim/<run>/air/hello/<id>    start-up hello: JSON list of the ids <id> hears
-    uavsim/<run>/air/ctl           runner control (JSON: start, peer_gone, stop)
-    uavsim/<run>/rec/truth/<id>    true state and track estimates, for the recorder
-    uavsim/<run>/rec/event/<id>    agent events (conflict, resolution, tracks, stats)
+                                   112-bit DF17 frame; attachment = wire.FrameMeta;
+                                   <tile> is where the sender is (broadcaster.tiles)
+    uavsim/<run>/air/sync/<id>     end-of-step marker of process <id>: wire.Sync
+                                   (step index and done flag, ``<qB``, 9 bytes)
+    uavsim/<run>/air/hello/<id>    start-up hello: wire.Hello (the ids <id> hears)
+    uavsim/<run>/air/ctl           runner control: wire.Ctl (start, peer_gone, stop)
+    uavsim/<run>/rec/truth/<id>    true state and track estimates, for the recorder:
+                                   wire.TruthMessage
+    uavsim/<run>/rec/event/<id>    agent events (wire.EventMessage) and, last, the
+                                   process's wire.FinalRecord
     uavsim/<run>/alive/<id>        liveliness token of process <id>
+
+Keys are built by :class:`RunKeys` and parsed back by :meth:`RunKeys.parse`
+(the one place that splits a key), never by hand elsewhere.
 
 Everything an agent must hear in order lives under `air/`, so in lockstep one
 subscriber (one FIFO, one order) covers it: frames, markers, hellos and
@@ -24,12 +29,13 @@ is for the recorder only.
 
 from __future__ import annotations
 
+import enum
 import re
-import struct
 from dataclasses import dataclass
 
 __all__ = [
-    "FrameMeta",
+    "KeyKind",
+    "ParsedKey",
     "RunKeys",
     "validate_name",
 ]
@@ -45,26 +51,37 @@ def validate_name(field: str, value: str) -> str:
     return value
 
 
-@dataclass(frozen=True)
-class FrameMeta:
-    """Attachment of a squitter put: when it was sent and its sender sequence number.
+class KeyKind(enum.StrEnum):
+    """What a key of a run carries (the value is its segment in the key)."""
 
-    `step` is the lockstep step during which it was sent (or -1 in real time).
+    ADSB = "adsb"
+    SYNC = "sync"
+    HELLO = "hello"
+    CTL = "ctl"
+    TRUTH = "truth"
+    EVENT = "event"
+    ALIVE = "alive"
+
+
+@dataclass(frozen=True)
+class ParsedKey:
+    """A key of a run taken apart: its kind, its last segment, and (adsb) the tile.
+
+    `name` is the process id (sync, hello, truth, event, alive), the ICAO
+    address in hex (adsb), or "" (ctl); `tile` is "" except for adsb.
     """
 
-    t_sent_s: float
-    seq: int
-    step: int
+    kind: KeyKind
+    name: str
+    tile: str = ""
 
-    _FORMAT = struct.Struct("<dQq")
 
-    def pack(self) -> bytes:
-        return self._FORMAT.pack(self.t_sent_s, self.seq, self.step)
-
-    @classmethod
-    def unpack(cls, data: bytes) -> FrameMeta:
-        t_sent_s, seq, step = cls._FORMAT.unpack(data)
-        return cls(t_sent_s, seq, step)
+_PER_PROCESS = {
+    ("air", "sync"): KeyKind.SYNC,
+    ("air", "hello"): KeyKind.HELLO,
+    ("rec", "truth"): KeyKind.TRUTH,
+    ("rec", "event"): KeyKind.EVENT,
+}
 
 
 @dataclass(frozen=True)
@@ -132,24 +149,27 @@ class RunKeys:
     def alive_all(self) -> str:
         return f"{self.root}/alive/*"
 
+    def parse(self, key: str) -> ParsedKey | None:
+        """Take a received key (or liveliness key) of this run apart; None for any other key."""
+        root = self.root + "/"
+        if not key.startswith(root):
+            return None
+        parts = key[len(root) :].split("/")
+        if parts == ["air", "ctl"]:
+            return ParsedKey(KeyKind.CTL, "")
+        if len(parts) == 4 and parts[:2] == ["air", "adsb"] and parts[2] and parts[3]:
+            return ParsedKey(KeyKind.ADSB, parts[3], parts[2])
+        if len(parts) == 3 and (parts[0], parts[1]) in _PER_PROCESS and parts[2]:
+            return ParsedKey(_PER_PROCESS[parts[0], parts[1]], parts[2])
+        if len(parts) == 2 and parts[0] == "alive" and parts[1]:
+            return ParsedKey(KeyKind.ALIVE, parts[1])
+        return None
+
     def classify(self, key: str) -> tuple[str, str]:
         """Split a received key into (kind, last segment), e.g. ("adsb", "4840D6").
 
-        The tile of an adsb key is its second-to-last segment.
-
         kind is one of adsb, sync, hello, ctl, truth, event, alive; ("", "") for
-        a key of another run or an unknown shape.
+        a key of another run or an unknown shape. See :meth:`parse`.
         """
-        root = self.root + "/"
-        if not key.startswith(root):
-            return "", ""
-        parts = key[len(root) :].split("/")
-        if parts == ["air", "ctl"]:
-            return "ctl", ""
-        if len(parts) == 4 and parts[:2] == ["air", "adsb"]:
-            return "adsb", parts[3]
-        if len(parts) == 3 and parts[0] in ("air", "rec") and parts[1] != "adsb":
-            return parts[1], parts[2]
-        if len(parts) == 2 and parts[0] == "alive":
-            return "alive", parts[1]
-        return "", ""
+        parsed = self.parse(key)
+        return ("", "") if parsed is None else (parsed.kind.value, parsed.name)

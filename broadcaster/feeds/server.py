@@ -6,7 +6,7 @@ Two parts:
   over the listening sockets, the clients and a wake-up socket pair. Frames
   come in through :meth:`FeedServer.publish` (thread-safe, never blocks: it
   appends to a bounded inbox and wakes the loop), are encoded once per format
-  (``broadcaster.feeds``) and appended to every client's output buffer. A
+  (``broadcaster.feeds.formats``) and appended to every client's output buffer. A
   client whose buffer grows past ``client_buffer_bytes`` (it does not read
   fast enough) is dropped; the others and the publisher never wait for it.
   Client sockets have a fixed, small kernel send buffer so that "slow" is
@@ -46,7 +46,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from broadcaster.feeds import (
+from broadcaster.bus.keys import RunKeys, validate_name
+from broadcaster.bus.wire import FrameMeta
+from broadcaster.feeds.formats import (
     BEAST_SIGNAL_DEFAULT,
     DEFAULT_PORTS,
     FORMATS,
@@ -56,7 +58,6 @@ from broadcaster.feeds import (
     beast_message,
     counter_of,
 )
-from broadcaster.keys import FrameMeta, RunKeys, validate_name
 
 __all__ = [
     "FeedServer",
@@ -630,7 +631,7 @@ def describe(server: FeedServer) -> str:
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
-    from broadcaster.zenoh_io import add_zenoh_args
+    from broadcaster.bus.zenoh_io import add_zenoh_args
 
     parser = parser or argparse.ArgumentParser(prog=PREFIX)
     parser.description = (
@@ -679,7 +680,7 @@ def _nonneg(option: str, text: str, cast: type[float] | type[int]) -> float:
 
 def run_from_args(args: argparse.Namespace) -> int:
     """The `uavsim feed` command; returns its exit code."""
-    from broadcaster.zenoh_io import config_from_args
+    from broadcaster.bus.zenoh_io import config_from_args
 
     logging.basicConfig(
         level=str(args.log_level).upper(), format="%(asctime)s feed %(levelname)s %(message)s"
@@ -730,7 +731,7 @@ def serve_run(
             # Enqueue only: no exception may escape a Zenoh callback.
             try:
                 att = sample.attachment
-                meta = FrameMeta.unpack(att.to_bytes() if att is not None else b"")
+                meta = FrameMeta.decode(att.to_bytes() if att is not None else b"")
                 server.publish(meta.t_sent_s, sample.payload.to_bytes())
             except Exception:
                 bad[0] += 1

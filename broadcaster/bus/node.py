@@ -43,7 +43,6 @@ import math
 import queue
 import resource
 import signal
-import struct
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,7 +50,17 @@ from typing import Any, Protocol
 
 import zenoh
 
-from broadcaster.keys import FrameMeta, RunKeys
+from broadcaster.bus.keys import KeyKind, RunKeys
+from broadcaster.bus.wire import (
+    Ctl,
+    CtlCommand,
+    EventMessage,
+    FinalRecord,
+    FrameMeta,
+    Hello,
+    Sync,
+    TruthMessage,
+)
 
 __all__ = [
     "TRAFFIC_ID",
@@ -65,7 +74,6 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-_SYNC = struct.Struct("<qB")  # step index, done flag
 LATE_SILENCE_S = 0.5  # real time: a tick this late (wall s) transmits nothing
 MARKER_INTERVAL_S = 1.0  # real time: simulated s between end-of-step markers
 
@@ -125,7 +133,7 @@ class Node:
         self._live_peers: set[str] = set(settings.peers)
         self._synced: dict[str, int] = {}
         self._done_at: dict[str, int] = {}
-        self._started: dict[str, Any] | None = None
+        self._started: Ctl | None = None
         self._stop_requested = False
         self.bad_samples = 0
         self._tick_t_s = 0.0
@@ -164,8 +172,9 @@ class Node:
 
     def _on_liveliness(self, sample: zenoh.Sample) -> None:
         try:
-            if sample.kind == zenoh.SampleKind.DELETE:
-                self._inbox.put(("@gone", str(sample.key_expr).rsplit("/", 1)[-1]))
+            parsed = self.keys.parse(str(sample.key_expr))
+            if sample.kind == zenoh.SampleKind.DELETE and parsed is not None:
+                self._inbox.put(("@gone", parsed.name))
         except Exception:
             self.bad_samples += 1
 
@@ -173,15 +182,17 @@ class Node:
         if key == "@gone":
             self._peer_gone(value)
             return
-        kind, name = self.keys.classify(key)
+        parsed = self.keys.parse(key)
         payload, attachment, wall_arrival = value
+        if parsed is None:
+            return
+        kind, name = parsed.kind, parsed.name
         try:
-            if kind == "adsb":
+            if kind is KeyKind.ADSB:
                 if attachment is None:
                     raise ValueError("frame without metadata")
-                meta = FrameMeta.unpack(attachment)
-                tile = key.rsplit("/", 2)[-2]
-                participant.hear(int(name, 16), payload, meta, self._now_s(), tile)
+                meta = FrameMeta.decode(attachment)
+                participant.hear(int(name, 16), payload, meta, self._now_s(), parsed.tile)
                 if self.settings.clock != "lockstep":
                     # A frame due at t_sent_s goes on the air at the sender's next tick.
                     step_s = self.settings.step_s
@@ -189,20 +200,20 @@ class Node:
                     pub_wall = self._wall_t0 + t_put_s / self.settings.time_scale
                     self._delivery_s.append(wall_arrival - pub_wall)
                     self._pending_pub_wall.append(pub_wall)
-            elif kind == "sync":
-                step, done = _SYNC.unpack(payload)
-                self._synced[name] = max(self._synced.get(name, -1), step)
-                if done:
-                    self._done_at.setdefault(name, step)
-            elif kind == "hello":
+            elif kind is KeyKind.SYNC:
+                sync = Sync.decode(payload)
+                self._synced[name] = max(self._synced.get(name, -1), sync.step)
+                if sync.done:
+                    self._done_at.setdefault(name, sync.step)
+            elif kind is KeyKind.HELLO:
                 self._heard.add(name)
-            elif kind == "ctl":
-                msg = json.loads(payload)
-                if msg.get("cmd") == "start":
-                    self._started = msg
-                elif msg.get("cmd") == "peer_gone":
-                    self._peer_gone(str(msg.get("id")))
-                elif msg.get("cmd") == "stop":
+            elif kind is KeyKind.CTL:
+                ctl = Ctl.decode(payload)
+                if ctl.cmd is CtlCommand.START:
+                    self._started = ctl
+                elif ctl.cmd is CtlCommand.PEER_GONE:
+                    self._peer_gone(str(ctl.peer))
+                elif ctl.cmd is CtlCommand.STOP:
                     self._stop_requested = True
         except Exception:
             # A bad sample on the air is counted and dropped; the node goes on.
@@ -325,7 +336,7 @@ class Node:
         deadline = time.monotonic() + s.hello_timeout_s
         next_hello = 0.0
         if s.start_wall_epoch_s is not None:
-            self._started = {"cmd": "start", "wall_t0": s.start_wall_epoch_s}
+            self._started = Ctl(CtlCommand.START, wall_t0=s.start_wall_epoch_s)
         while self._started is None:
             if self._stop_requested:
                 return 0
@@ -336,12 +347,12 @@ class Node:
                 )
                 return 1
             if now >= next_hello:
-                self._put(session, keys.hello(s.proc_id), json.dumps(sorted(self._heard)).encode())
+                self._put(session, keys.hello(s.proc_id), Hello(frozenset(self._heard)).encode())
                 next_hello = now + 0.05
             self._pump(participant, min(0.05, max(next_hello - now, 0.001)))
 
         n_steps = math.floor(s.duration_s / s.step_s + 1e-9) + 1
-        wall_t0 = float(self._started.get("wall_t0", time.time()))
+        wall_t0 = self._started.wall_t0 if self._started.wall_t0 is not None else time.time()
         self._wall_t0 = wall_t0
         self._cpu_at_start_s = time.process_time()
         lockstep = s.clock == "lockstep"
@@ -376,7 +387,7 @@ class Node:
             if not lockstep:
                 self._follow_tiles(session, participant)
             if lockstep or done or step % marker_every == 0 or step == n_steps - 1:
-                self._put(session, keys.sync(s.proc_id), _SYNC.pack(step, done))
+                self._put(session, keys.sync(s.proc_id), Sync(step, done).encode())
             if step == n_steps - 1 or self._stop_requested:
                 break
             if lockstep:
@@ -402,18 +413,12 @@ class Node:
                 self._log.flush()
                 self._log_flushed = time.monotonic()
         if out.events:
-            self._put(
-                session,
-                self.keys.event(s.proc_id),
-                json.dumps({"t_s": t_s, "events": out.events}).encode(),
-            )
+            self._put(session, self.keys.event(s.proc_id), EventMessage(t_s, out.events).encode())
         if out.truth is not None:
-            self._put(
-                session, self.keys.truth(s.proc_id), json.dumps({"t_s": t_s, **out.truth}).encode()
-            )
+            self._put(session, self.keys.truth(s.proc_id), TruthMessage(t_s, out.truth).encode())
         frame_step = step if s.clock == "lockstep" else -1
         for icao, frame, t_sent_s, seq, tile in out.frames:
-            meta = FrameMeta(t_sent_s, seq, frame_step).pack()
+            meta = FrameMeta(t_sent_s, seq, frame_step).encode()
             self._put(session, self.keys.adsb(icao, tile), frame, meta)
 
     def _finish(self, session: zenoh.Session, participant: Participant, step: int) -> None:
@@ -434,9 +439,7 @@ class Node:
                 "track_update": _percentiles_ms(self._update_s),
             }
         self._put(
-            session,
-            self.keys.event(s.proc_id),
-            json.dumps({"t_s": step * s.step_s, "final": True, "record": record}).encode(),
+            session, self.keys.event(s.proc_id), FinalRecord(step * s.step_s, record).encode()
         )
         # Give the router a moment to forward the last puts before the session closes.
         time.sleep(0.2)

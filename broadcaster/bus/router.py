@@ -16,7 +16,7 @@ import threading
 
 import zenoh
 
-from broadcaster.zenoh_io import TlsFiles, fleet_access_control, make_config
+from broadcaster.bus.zenoh_io import TlsFiles, fleet_access_control, make_config
 
 __all__ = ["build_parser", "main"]
 
