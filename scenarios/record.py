@@ -54,6 +54,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from broadcaster.feeds.formats import (
+    ADSB_CLOCK_HZ,
+    COUNTER_MODULUS,
+    FeedFormatError,
+    avr_message,
+    counter_of,
+    parse_avr,
+)
+
 __all__ = [
     "ADSB_CLOCK_HZ",
     "AIRCRAFT_KINDS",
@@ -94,8 +103,6 @@ EVENT_KINDS = (
     "arrived",
     "los",
 )
-ADSB_CLOCK_HZ = 12_000_000
-_ADSB_COUNTER_MODULUS = 1 << 48
 
 TRAJECTORIES_HEADER = (
     "t_s",
@@ -113,7 +120,6 @@ TRAJECTORIES_HEADER = (
 TRACKS_HEADER = ("t_s", "observer", "target_icao", "x_m", "y_m", "alt_m", "vx_mps", "vy_mps")
 
 _ICAO_RE = re.compile(r"^[0-9A-F]{6}$")
-_AVR_RE = re.compile(r"^@([0-9A-Fa-f]{12})((?:[0-9A-Fa-f]{14}){1,2});$")
 
 
 class RecordFormatError(ValueError):
@@ -446,22 +452,33 @@ def read_events_jsonl(path: str | Path) -> list[Event]:
 # --------------------------------------------------------------------------- ADS-B log
 
 
+# The AVR format and its 12 MHz counter are broadcaster.feeds.formats'; these
+# are the adsb.log's view of them.
+
+
 def avr_timestamp(t_s: float) -> int:
     """48-bit counter of a 12 MHz clock at simulated time ``t_s`` (s)."""
-    return round(t_s * ADSB_CLOCK_HZ) % _ADSB_COUNTER_MODULUS
+    return counter_of(t_s)
 
 
 def avr_line(t_s: float, frame: bytes) -> str:
     """AVR text of ``frame`` at ``t_s``: ``@`` + 12 hex timestamp + frame hex + ``;``."""
-    return f"@{avr_timestamp(t_s):012X}{frame.hex().upper()};"
+    return avr_message(frame, counter=counter_of(t_s))
 
 
 def parse_avr_line(line: str) -> AdsbLogLine:
-    """Inverse of :func:`avr_line`; ``t_s`` is ``counter / 12e6`` (no wrap-around undone)."""
-    m = _AVR_RE.match(line.strip())
-    if m is None:
+    """Inverse of :func:`avr_line`; ``t_s`` is ``counter / 12e6`` (no wrap-around undone).
+
+    Only the timestamped ``@...;`` form of AVR is an ``adsb.log`` line.
+    """
+    text = line.strip()
+    try:
+        msg = parse_avr(text)
+    except FeedFormatError:
+        msg = None
+    if msg is None or msg.counter is None or not (text.startswith("@") and text.endswith(";")):
         raise RecordFormatError(f"not an AVR line with timestamp: {line!r}", line)
-    return AdsbLogLine(int(m.group(1), 16) / ADSB_CLOCK_HZ, bytes.fromhex(m.group(2)))
+    return AdsbLogLine(msg.counter / ADSB_CLOCK_HZ, msg.frame)
 
 
 def write_adsb_log(path: str | Path, lines: Iterable[AdsbLogLine]) -> None:
@@ -469,7 +486,7 @@ def write_adsb_log(path: str | Path, lines: Iterable[AdsbLogLine]) -> None:
     keyed = sorted((round(ln.t_s * ADSB_CLOCK_HZ), ln.frame) for ln in lines)
     with open(path, "w", encoding="ascii", newline="") as f:
         for ticks, frame in keyed:
-            f.write(f"@{ticks % _ADSB_COUNTER_MODULUS:012X}{frame.hex().upper()};\n")
+            f.write(avr_message(frame, counter=ticks % COUNTER_MODULUS) + "\n")
 
 
 def read_adsb_log(path: str | Path) -> list[AdsbLogLine]:

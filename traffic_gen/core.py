@@ -1,8 +1,9 @@
 """The traffic generator's tick: every scripted intruder moves and transmits.
 
-Pure (no Zenoh, no clock). The intruders broadcast through the same squitter
-schedule, channel position noise and DF17 encoder as the UAVs, and hear
-nothing: they never avoid.
+Pure (no Zenoh, no clock). The intruders broadcast through the same
+`broadcaster.transponder.Transponder` as the UAVs (squitter schedule, channel
+position noise, DF17 encoder, sequence numbers), and hear nothing: they never
+avoid.
 """
 
 from __future__ import annotations
@@ -12,10 +13,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from broadcaster.channel import ChannelModel
-from broadcaster.frames import TransmittedState, encode_frame
+from broadcaster.frames import TransmittedState
 from broadcaster.geo import GeoOrigin
-from broadcaster.schedule import SquitterSchedule
-from broadcaster.tiles import tile_of
+from broadcaster.transponder import Transponder
 from traffic_gen.script import IntruderScript, IntruderState
 
 __all__ = ["TrafficCore", "TrafficFrame"]
@@ -44,31 +44,21 @@ class TrafficCore:
         self.step_s = step_s
         self.channel = channel
         self.intruders = [IntruderState.start(s) for s in scripts]
-        self.schedules = [SquitterSchedule(s.icao, seed=seed) for s in scripts]
-        self._seq = [0] * len(scripts)
+        self.transponders = [
+            Transponder(s.icao, s.callsign, origin=origin, channel=channel, seed=seed)
+            for s in scripts
+        ]
         self.sent = 0
 
     def step(self, t_s: float) -> tuple[list[TrafficFrame], list[dict[str, Any]]]:
         """Frames due by t_s and the truth at t_s; then every intruder advances one step."""
         frames: list[TrafficFrame] = []
         truth: list[dict[str, Any]] = []
-        for i, (state, schedule) in enumerate(zip(self.intruders, self.schedules, strict=True)):
+        for state, transponder in zip(self.intruders, self.transponders, strict=True):
             s = state.script
-            for due in schedule.due(t_s):
-                back_s = due.t_s - t_s
-                dx, dy = self.channel.position_error_m(s.icao, self._seq[i])
-                tx = TransmittedState(
-                    state.x_m + state.vx_mps * back_s + dx,
-                    state.y_m + state.vy_mps * back_s + dy,
-                    s.alt_m,
-                    state.vx_mps,
-                    state.vy_mps,
-                    0.0,
-                )
-                frame = encode_frame(due.kind, s.icao, s.callsign, tx, self.origin)
-                tile = tile_of(tx.x_m, tx.y_m)
-                frames.append(TrafficFrame(s.icao, frame, due.t_s, self._seq[i], tile))
-                self._seq[i] += 1
+            now = TransmittedState(state.x_m, state.y_m, s.alt_m, state.vx_mps, state.vy_mps, 0.0)
+            for q in transponder.transmit(t_s, now):
+                frames.append(TrafficFrame(s.icao, q.frame, q.t_sent_s, q.seq, q.tile))
                 self.sent += 1
             truth.append(
                 {

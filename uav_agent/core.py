@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from broadcaster.channel import ChannelModel
-from broadcaster.frames import TransmittedState, encode_frame
+from broadcaster.frames import TransmittedState
 from broadcaster.geo import GeoOrigin
-from broadcaster.schedule import SquitterSchedule
-from broadcaster.tiles import WIDE, tile_of, tiles_within
+from broadcaster.tiles import WIDE, tiles_within
+from broadcaster.transponder import Transponder
 from uav_agent.guidance import Guidance, GuidanceConfig, Intruder
 from uav_agent.kinematics import Limits, UavState, heading_of, step_toward
 from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
@@ -113,7 +113,13 @@ class AgentCore:
             filter_name=config.filter_name, track_timeout_s=config.track_timeout_s, owner=config.id
         )
         self.guidance = Guidance(config.guidance, cruise_speed_mps=config.speed_mps)
-        self.schedule = SquitterSchedule(config.icao, seed=config.seed)
+        self.transponder = Transponder(
+            config.icao,
+            config.callsign,
+            origin=config.origin,
+            channel=config.channel,
+            seed=config.seed,
+        )
         self.arrived = False
         self.step_index = 0
         self.sent = 0
@@ -121,7 +127,6 @@ class AgentCore:
         self.lost = 0
         self.out_of_range = 0
         self._listening = tiles_within(*config.start_m, config.surveillance_range_m)
-        self._seq = 0
         self._inbox: list[_Heard] = []
         self._known: set[int] = set()
         self._in_conflict: dict[int, dict[str, Any]] = {}
@@ -332,23 +337,9 @@ class AgentCore:
 
     def _transmit(self, t_s: float) -> list[OutFrame]:
         state = self.state
-        frames = []
-        for due in self.schedule.due(t_s):
-            # The frame is due at due.t_s <= t_s: report where the UAV was then.
-            back_s = due.t_s - t_s
-            dx, dy = self.config.channel.position_error_m(self.config.icao, self._seq)
-            tx = TransmittedState(
-                state.x_m + state.vx_mps * back_s + dx,
-                state.y_m + state.vy_mps * back_s + dy,
-                state.alt_m + state.vz_mps * back_s,
-                state.vx_mps,
-                state.vy_mps,
-                state.vz_mps,
-            )
-            frame = encode_frame(
-                due.kind, self.config.icao, self.config.callsign, tx, self.config.origin
-            )
-            frames.append(OutFrame(frame, due.t_s, self._seq, tile_of(tx.x_m, tx.y_m)))
-            self._seq += 1
-            self.sent += 1
-        return frames
+        now = TransmittedState(
+            state.x_m, state.y_m, state.alt_m, state.vx_mps, state.vy_mps, state.vz_mps
+        )
+        squitters = self.transponder.transmit(t_s, now)
+        self.sent = self.transponder.sent
+        return [OutFrame(q.frame, q.t_sent_s, q.seq, q.tile) for q in squitters]
