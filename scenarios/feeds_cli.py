@@ -12,7 +12,7 @@
 :class:`RunHooks` does what they ask around :func:`scenarios.runner.run_scenario`.
 
 `uavsim run --feed` starts the feed as a child process (`python -m
-broadcaster.feeds.server`, the very command `uavsim feed` runs), connected as a
+scenarios.feed`, the very command `uavsim feed` runs), connected as a
 Zenoh client to the runner's router, once the router is up and before any
 agent starts (RunOptions.on_ready). A child rather than a thread in the
 runner: the runner is the hub every frame of the run goes through and its
@@ -38,9 +38,10 @@ import time
 from typing import Any
 
 from broadcaster.bus.keys import validate_name
-from broadcaster.feeds import server as feed_server
-from broadcaster.feeds.server import FeedServerError, add_feed_arguments, feed_argv
+from broadcaster.feeds.server import FeedServerError
+from scenarios import feed as feed_server
 from scenarios import ingest, replay
+from scenarios.feed import add_feed_arguments, feed_argv
 
 __all__ = ["RunHooks", "add_run_arguments", "register"]
 
@@ -115,7 +116,7 @@ class RunHooks:
         argv = [
             sys.executable,
             "-m",
-            "broadcaster.feeds.server",
+            "scenarios.feed",
             "--run",
             run_id,
             *feed_argv(self.args),

@@ -58,35 +58,25 @@ import sys
 import threading
 import time
 from collections import Counter
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from broadcaster.bus.keys import RunKeys, validate_name
 from broadcaster.bus.wire import FrameMeta
-from broadcaster.feeds.formats import (
-    ADSB_CLOCK_HZ,
-    BEAST_TYPE_MODE_AC,
-    AvrLineSplitter,
-    BeastParser,
-    FeedFormatError,
-    adsb_icao,
-    parse_avr,
+from broadcaster.feeds.ingest import (
+    IngestCounts,
+    IngestInputError,
+    Recording,
+    RunClock,
+    classify_frame,
+    read_recording,
+    stream_parser,
 )
 from broadcaster.tiles import WIDE
 
-__all__ = [
-    "IngestCounts",
-    "Recording",
-    "RunClock",
-    "build_parser",
-    "classify_frame",
-    "main",
-    "parse_host_port",
-    "read_recording",
-    "run_from_args",
-]
+__all__ = ["build_parser", "main", "parse_host_port", "run_from_args"]
 
 log = logging.getLogger(__name__)
 
@@ -94,124 +84,6 @@ PREFIX = "uavsim ingest"
 EXIT_OK = 0
 EXIT_NO_RUN = 1
 EXIT_BAD_INPUT = 2
-
-
-class IngestInputError(ValueError):
-    """A command-line value or input file that cannot be used; printed as one line."""
-
-
-# --------------------------------------------------------------------------- pure parts
-
-
-@dataclass
-class IngestCounts:
-    """What happened to every message read: published, skipped (not ADS-B), bad, early."""
-
-    published: int = 0
-    skipped: int = 0
-    bad: int = 0
-    filtered: int = 0
-    early: int = 0
-    late: int = 0
-    addresses: Counter[int] = field(default_factory=Counter)
-
-    def line(self) -> str:
-        return (
-            f"{self.published} frames published ({len(self.addresses)} addresses), "
-            f"{self.bad} bad, {self.skipped} skipped (not ADS-B), "
-            f"{self.filtered} filtered out, {self.early} before the run's clock, "
-            f"{self.late} already past"
-        )
-
-
-def classify_frame(frame: bytes) -> tuple[str, int | None]:
-    """("adsb", icao) for a DF17/18 squitter with a good CRC; ("skipped", None) for
-    another valid Mode S length; ("bad", None) otherwise (a broken squitter)."""
-    if len(frame) not in (7, 14):
-        return "bad", None
-    icao = adsb_icao(frame)
-    if icao is not None:
-        return "adsb", icao
-    if len(frame) == 14 and frame[0] >> 3 in (17, 18):
-        return "bad", None  # an extended squitter that fails its CRC
-    return "skipped", None
-
-
-@dataclass(frozen=True)
-class Recording:
-    """The frames of a file in file order: (file time in s or None, frame)."""
-
-    frames: list[tuple[float | None, bytes]]
-    bad: int
-
-
-def read_recording(path: Path) -> Recording:
-    """Read an AVR text or raw Beast recording (see the module docstring).
-
-    Raises:
-        IngestInputError: the file cannot be read, or is neither AVR text nor Beast.
-    """
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise IngestInputError(f"--file: {path}: {exc.strerror}") from None
-    frames: list[tuple[float | None, bytes]] = []
-    if data[:1] == b"\x1a":
-        parser = BeastParser(max_buffer_bytes=len(data) + 1)
-        for msg in parser.feed(data):
-            if msg.type != BEAST_TYPE_MODE_AC:
-                frames.append((msg.counter / ADSB_CLOCK_HZ, msg.frame))
-        return Recording(frames, parser.bad)
-    try:
-        text = data.decode("ascii")
-    except UnicodeDecodeError:
-        raise IngestInputError(
-            f"--file: {path}: neither AVR text nor Beast binary (first byte "
-            f"0x{data[0]:02X}, not 0x1A)"
-        ) from None
-    bad = 0
-    for line in text.splitlines():
-        if not line.strip():
-            continue
-        try:
-            avr = parse_avr(line)
-        except FeedFormatError:
-            bad += 1
-            continue
-        frames.append((None if avr.counter is None else avr.counter / ADSB_CLOCK_HZ, avr.frame))
-    if not frames and bad:
-        raise IngestInputError(f"--file: {path}: no AVR line in {bad} lines")
-    return Recording(frames, bad)
-
-
-class RunClock:
-    """The run's simulated time, from the frames its own transmitters put on the air.
-
-    ``observe(t_sent_s, wall_s)`` from any thread (cheap); ``now(wall_s)`` is the
-    newest ``t_sent_s`` plus the wall time since it was heard times
-    ``time_scale``, at most ``max_extrapolation_s``; None before any frame.
-    """
-
-    def __init__(self, time_scale: float = 1.0, max_extrapolation_s: float = 1.0) -> None:
-        self.time_scale = time_scale
-        self.max_extrapolation_s = max_extrapolation_s
-        self._latest: tuple[float, float] | None = None  # (t_sent_s, wall_s)
-
-    def observe(self, t_sent_s: float, wall_s: float) -> None:
-        latest = self._latest
-        if latest is None or t_sent_s > latest[0]:
-            self._latest = (t_sent_s, wall_s)
-
-    def now(self, wall_s: float) -> float | None:
-        latest = self._latest
-        if latest is None:
-            return None
-        t_s, heard_s = latest
-        return t_s + min(max(wall_s - heard_s, 0.0) * self.time_scale, self.max_extrapolation_s)
-
-    def silent_for_s(self, wall_s: float) -> float:
-        latest = self._latest
-        return 0.0 if latest is None else wall_s - latest[1]
 
 
 def parse_host_port(option: str, text: str) -> tuple[str, int]:
@@ -455,7 +327,10 @@ class _Ingest:
         import zenoh
 
         with contextlib.suppress(Exception):
-            name = str(sample.key_expr).rsplit("/", 1)[-1]
+            parsed = self.keys.parse(str(sample.key_expr))
+            if parsed is None:
+                return
+            name = parsed.name
             if sample.kind == zenoh.SampleKind.PUT:
                 self._alive.add(name)
                 self._seen_alive = True
@@ -537,30 +412,7 @@ class _Ingest:
                 backoff_s = min(backoff_s * 2, 10.0)
 
     def _frames(self, sock: socket.socket) -> Iterator[bytes]:
-        parse: Callable[[bytes], list[bytes]]
-        if self.opts.source == "beast":
-            beast = BeastParser()
-
-            def parse(chunk: bytes) -> list[bytes]:
-                out = [m.frame for m in beast.feed(chunk) if m.type != BEAST_TYPE_MODE_AC]
-                self.counts.bad += beast.bad
-                beast.bad = 0
-                return out
-
-        else:
-            splitter = AvrLineSplitter()
-
-            def parse(chunk: bytes) -> list[bytes]:
-                out = []
-                for line in splitter.feed(chunk):
-                    try:
-                        out.append(parse_avr(line).frame)
-                    except FeedFormatError:
-                        self.counts.bad += 1
-                self.counts.bad += splitter.bad
-                splitter.bad = 0
-                return out
-
+        parse = stream_parser(self.opts.source, self.counts)
         while not self._run_over():
             try:
                 chunk = sock.recv(65536)

@@ -26,22 +26,15 @@ import signal
 import sys
 import threading
 import time
-from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from broadcaster.bus.keys import RunKeys, validate_name
-from broadcaster.bus.wire import FrameMeta
-from broadcaster.feeds.formats import adsb_icao
-from broadcaster.feeds.server import (
-    FeedServer,
-    FeedServerError,
-    add_feed_arguments,
-    describe,
-    settings_from_args,
-)
+from broadcaster.feeds.replay import replay_plan
+from broadcaster.feeds.server import FeedServer, FeedServerError, describe
 from broadcaster.tiles import WIDE
+from scenarios.feed import add_feed_arguments, settings_from_args
 from scenarios.record import AdsbLogLine, RecordFormatError, read_adsb_log
 
 __all__ = ["build_parser", "load_frames", "main", "run_from_args"]
@@ -173,11 +166,11 @@ def _replay(
     old = {}
     if threading.current_thread() is threading.main_thread():
         old = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
-    seq: Counter[int] = Counter()
+    plan = replay_plan(((f.t_s, f.frame) for f in frames), speed)
     sent = skipped = 0
     try:
         with zenoh.open(config) as session:
-            icaos = sorted({i for i in (adsb_icao(f.frame) for f in frames) if i is not None})
+            icaos = sorted({q.icao for q in plan if q.icao is not None})
             publishers = {
                 icao: session.declare_publisher(
                     keys.adsb(icao, WIDE),
@@ -203,24 +196,19 @@ def _replay(
                 while server is not None and server.client_count < wait_clients:
                     if stop.wait(0.05):
                         break
-                t0 = frames[0].t_s if frames else 0.0
                 wall0 = time.monotonic()
-                for line in frames:
+                for q in plan:
                     if stop.is_set():
                         break
-                    due = wall0 + (line.t_s - t0) / speed
-                    delay = due - time.monotonic()
+                    delay = wall0 + q.offset_s - time.monotonic()
                     if delay > 0 and stop.wait(delay):
                         break
-                    icao = adsb_icao(line.frame)
-                    if icao is None:
+                    if q.icao is None or q.meta is None:
                         skipped += 1
                         continue
-                    meta = FrameMeta(line.t_s, seq[icao], -1)
-                    seq[icao] += 1
-                    publishers[icao].put(line.frame, attachment=meta.encode())
+                    publishers[q.icao].put(q.frame, attachment=q.meta.encode())
                     if server is not None:
-                        server.publish(line.t_s, line.frame)
+                        server.publish(q.t_s, q.frame)
                     sent += 1
                 time.sleep(0.2)  # let the router forward the last puts
             finally:
