@@ -284,10 +284,11 @@ class Node:
                 try:
                     return self._run(session, participant)
                 finally:
-                    live_sub.undeclare()
+                    # zenoh's stubs leave undeclare() unannotated.
+                    live_sub.undeclare()  # type: ignore[no-untyped-call]
                     for sub in [*subs, *self._tile_subs.values()]:
                         sub.undeclare()
-                    token.undeclare()
+                    token.undeclare()  # type: ignore[no-untyped-call]
         finally:
             if self._log is not None:
                 self._log.close()
