@@ -1,0 +1,98 @@
+"""broadcaster.bus.wire: every cross-process message round-trips; garbage is a WireError."""
+
+from __future__ import annotations
+
+import json
+import struct
+
+import pytest
+
+from broadcaster.bus.keys import KeyKind, ParsedKey, RunKeys
+from broadcaster.bus.wire import (
+    Ctl,
+    CtlCommand,
+    EventMessage,
+    FinalRecord,
+    FrameMeta,
+    Hello,
+    Sync,
+    TruthMessage,
+    WireError,
+    decode_event,
+)
+
+
+def test_every_message_round_trips() -> None:
+    messages = [
+        FrameMeta(12.5, 7, 125),
+        Sync(41, True),
+        Sync(-1, False),
+        Hello(frozenset({"uav1", "runner"})),
+        Ctl(CtlCommand.START, wall_t0=1.7e9),
+        Ctl(CtlCommand.PEER_GONE, peer="uav3"),
+        Ctl(CtlCommand.STOP),
+        TruthMessage(3.0, {"aircraft": [{"id": "uav1", "x_m": 1.5}], "tracks": []}),
+        EventMessage(3.0, ({"id": "uav1", "kind": "resolution"},)),
+        FinalRecord(60.0, {"id": "uav1", "adsb": {"sent": 3}}),
+    ]
+    for msg in messages:
+        assert type(msg).decode(msg.encode()) == msg
+
+
+def test_the_byte_forms_are_the_documented_ones() -> None:
+    assert Sync(5, True).encode() == struct.pack("<qB", 5, 1)
+    assert FrameMeta(1.0, 2, 3).encode() == struct.pack("<dQq", 1.0, 2, 3)
+    assert Hello(frozenset({"b", "a"})).encode() == b'["a", "b"]'
+    assert json.loads(Ctl(CtlCommand.START, wall_t0=2.0).encode()) == {
+        "cmd": "start",
+        "wall_t0": 2.0,
+    }
+    assert json.loads(Ctl(CtlCommand.PEER_GONE, peer="x").encode()) == {
+        "cmd": "peer_gone",
+        "id": "x",
+    }
+    assert TruthMessage(1.0, {"aircraft": []}).encode() == b'{"t_s": 1.0, "aircraft": []}'
+
+
+def test_event_key_carries_events_or_the_final_record() -> None:
+    assert isinstance(decode_event(EventMessage(1.0, ()).encode()), EventMessage)
+    assert isinstance(decode_event(FinalRecord(1.0, {}).encode()), FinalRecord)
+    with pytest.raises(WireError):
+        EventMessage.decode(FinalRecord(1.0, {}).encode())
+    with pytest.raises(WireError):
+        FinalRecord.decode(EventMessage(1.0, ()).encode())
+
+
+@pytest.mark.parametrize(
+    ("cls", "data"),
+    [
+        (FrameMeta, b"short"),
+        (Sync, b""),
+        (Sync, b"\x00" * 8),
+        (Hello, b"not json"),
+        (Hello, b'{"a": 1}'),
+        (Ctl, b'{"cmd": "explode"}'),
+        (Ctl, b'{"cmd": "peer_gone"}'),
+        (Ctl, b"[1]"),
+        (TruthMessage, b'{"aircraft": []}'),
+        (TruthMessage, b'{"t_s": "soon", "aircraft": []}'),
+        (TruthMessage, b'{"t_s": 1.0}'),
+        (EventMessage, b'{"t_s": 1.0, "events": [1]}'),
+        (FinalRecord, b'{"t_s": 1.0, "final": true, "record": []}'),
+        (EventMessage, b"\xff\xfe"),
+    ],
+)
+def test_garbage_is_a_wire_error(cls: type, data: bytes) -> None:
+    with pytest.raises(WireError) as err:
+        cls.decode(data)
+    assert isinstance(err.value, ValueError)
+
+
+def test_keys_parse_back_with_the_tile() -> None:
+    keys = RunKeys("r1")
+    assert keys.parse(keys.adsb(0x4840D6, "3_-2")) == ParsedKey(KeyKind.ADSB, "4840D6", "3_-2")
+    assert keys.parse(keys.alive("uav1")) == ParsedKey(KeyKind.ALIVE, "uav1")
+    assert keys.parse(keys.ctl) == ParsedKey(KeyKind.CTL, "")
+    assert keys.parse(keys.event("uav1")) == ParsedKey(KeyKind.EVENT, "uav1")
+    assert keys.parse("uavsim/r1/rec/sync/uav1") is None
+    assert keys.parse("uavsim/r2/air/ctl") is None
