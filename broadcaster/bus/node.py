@@ -389,10 +389,15 @@ class Node:
                 self._follow_tiles(session, participant)
             if lockstep or done or step % marker_every == 0 or step == n_steps - 1:
                 self._put(session, keys.sync(s.proc_id), Sync(step, done).encode())
-            if step == n_steps - 1 or self._stop_requested:
+            if self._stop_requested:
                 break
             if lockstep:
+                # Also after the last step: its frames are then all heard before the
+                # final record counts them (without the wait, how many of the last
+                # step's frames were in depended on the machine's load).
                 self._wait_peers(participant, step)
+            if step == n_steps - 1:
+                break
             # Every process sees the same markers for this step, so all of them
             # end after the same step when everyone is done.
             if done and self._all_peers_done(step):
