@@ -44,7 +44,9 @@ it halves the vertical part ("cooperative"). Vertical part, with ``H_m = vertica
 margin_v`` and the conflict entry time t_in: if ``v_rel_z != 0``, ``t_v = |dz / v_rel_z|``,
 ``i_v = H_m``, else ``t_v = t_in``, ``i_v = H_m - |dz|``; if ``t_v > lookahead_s`` then
 ``t_v = t_in``, ``i_v = H_m``; ``dv_pair_z = (i_v / t_v) * (-sign(v_rel_z))`` (``+i_v / t_v``
-when ``v_rel_z == 0``). In LoS ``t_in`` is negative and BlueSky divides by it as is.
+when ``v_rel_z == 0``). In LoS ``t_in`` is negative and BlueSky divides by it as is. A
+pair exactly at its CPA (``t_cpa = 0``, e.g. at the same position) or with ``t_in = 0`` gives
+a non-finite change, as in BlueSky; :func:`mvp_resolve` then keeps the current velocity.
 
 Application (:func:`mvp_resolve`): the new horizontal velocity ``v_own + dv`` becomes a
 track and a ground speed; :class:`MvpMode` SPEED keeps the track (new ground speed
@@ -440,8 +442,8 @@ def mvp_resolve(
         dheading_max_rad: largest track change, rad, in [0, pi].
 
     Returns:
-        An :class:`MvpResult`; without conflicts the current horizontal velocity
-        (dv = dheading = 0).
+        An :class:`MvpResult`; without conflicts, or with a non-finite MVP change (see the
+        module docstring), the current horizontal velocity (dv = dheading = 0).
 
     Raises:
         MvpInputError: a shape or a parameter out of range.
@@ -469,7 +471,7 @@ def mvp_resolve(
     s = math.hypot(float(vo[0]), float(vo[1]))
     h = math.atan2(float(vo[0]), float(vo[1])) if s > 0.0 else 0.0
     conflicts = tuple(int(i) for i in np.flatnonzero(det.in_conflict))
-    if not conflicts:
+    if not conflicts or not np.all(np.isfinite(dv_mvp)):
         return MvpResult(dv_mvp, vo[:2].copy(), 0.0, 0.0, conflicts, False)
     nx = float(vo[0] + dv_mvp[0])
     ny = float(vo[1] + dv_mvp[1])

@@ -222,6 +222,15 @@ def test_head_on_guard_goes_perpendicular_to_the_line_of_sight() -> None:
     assert own[0] < 0.0 and own[1] == 0.0  # own goes left (west), the intruder's share right
 
 
+def test_pair_exactly_at_cpa_keeps_the_velocity() -> None:
+    # same position: t_cpa = 0 and BlueSky's change divides by zero; mvp_resolve holds
+    args = ([0.0, 0.0], [0.0, 20.0], [[0.0, 0.0]], [[20.0, 0.0]])
+    dv, det = mvp_velocity_change(*args, radius_m=100.0, lookahead_s=60.0)
+    assert det.in_los[0] and det.in_conflict[0] and not np.all(np.isfinite(dv))
+    res = mvp_resolve(*args, radius_m=100.0, lookahead_s=60.0, dv_max_mps=5.0)
+    assert list(res.v_new_mps) == [0.0, 20.0] and res.conflict_indices == (0,)
+
+
 def test_loss_of_separation_uses_the_plain_intrusion_and_abs_tcpa() -> None:
     # intruder 40 m east, closing slowly past; R = 100: LoS, rpz >= dist -> else branch
     po, vo = np.array([0.0, 0.0]), np.array([0.0, 10.0])
