@@ -24,8 +24,8 @@ already inside R (collision), the obstacle used is the disc of radius R / time_s
 d / time_step, so the pair separates within one step.
 
 LP-2 (:func:`linear_program_2`): the velocity inside all half-planes and the speed circle
-``|v| <= speed_max`` nearest to the preferred velocity, by the incremental randomised-LP
-scheme of RVO2 (each violated line in turn, a 1-D LP on it, :func:`linear_program_1`).
+``|v| <= speed_max`` nearest to the preferred velocity, by RVO2's incremental (Seidel-style,
+in input order) scheme (each violated line in turn, a 1-D LP on it, :func:`linear_program_1`).
 If the half-planes and the circle have no common point, LP-2 reports the first line it
 could not satisfy and LP-3 (:func:`linear_program_3`) takes over from there: it minimises
 the largest violation of the soft lines (a 3-D LP in (v, t) solved as a sequence of 2-D LPs
@@ -119,6 +119,7 @@ class OrcaResult:
             ``v_new_mps`` is the LP-3 velocity of least maximum violation.
         speed_floor_applied: whether the velocity was scaled up to the box's lower speed
             bound after the LP (it may then violate half-planes).
+        v_lp_mps: the LP's velocity, before the speed floor, (2,), m/s.
         half_planes: the lines the LP saw (box lines first, then one per neighbour).
         n_fixed: how many leading lines of ``half_planes`` are hard box lines.
     """
@@ -126,6 +127,7 @@ class OrcaResult:
     v_new_mps: FloatArray
     lp2_feasible: bool
     speed_floor_applied: bool
+    v_lp_mps: FloatArray
     half_planes: HalfPlanes
     n_fixed: int
 
@@ -473,7 +475,8 @@ def orca_velocity(
     floor = s - dv_max_mps
     speed = math.hypot(float(v[0]), float(v[1]))
     floored = floor > 0.0 and speed < floor
+    v_new = v
     if floored:
         unit = v / speed if speed > 0.0 else np.array([math.sin(h), math.cos(h)])
-        v = unit * floor
-    return OrcaResult(v, feasible, floored, lines, n_fixed)
+        v_new = unit * floor
+    return OrcaResult(v_new, feasible, floored, v, lines, n_fixed)

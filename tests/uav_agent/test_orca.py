@@ -78,7 +78,7 @@ def lp3_bounds(
 
 def test_orca_velocity_meets_every_half_plane_or_is_the_lp3_optimum() -> None:
     rng = np.random.default_rng(20260522)
-    n_feasible = n_infeasible = n_checked_lp = 0
+    n_feasible = n_infeasible = n_checked_lp = n_floor = 0
     for case in range(N_CASES):
         crowded = case % 3 == 0
         po, vo, pref, P, V, R, tau, smax = random_case(rng, crowded)
@@ -88,10 +88,13 @@ def test_orca_velocity_meets_every_half_plane_or_is_the_lp3_optimum() -> None:
         s = math.hypot(*vo)
         radius = min(smax, s + 8.0) if boxed else smax
         scale = smax + float(np.max(np.hypot(V[:, 0], V[:, 1]))) + R / min(tau, 0.5)
-        v = res.v_new_mps
+        v = res.v_lp_mps
         if res.speed_floor_applied:
-            assert boxed and math.hypot(*v) == pytest.approx(s - 8.0)
-            continue
+            n_floor += 1
+            assert boxed and math.hypot(*res.v_new_mps) == pytest.approx(s - 8.0)
+            assert math.hypot(*v) < s - 8.0
+        else:
+            assert np.array_equal(res.v_new_mps, v)
         assert math.hypot(*v) <= radius + 1e-9 * scale
         if res.n_fixed:
             assert np.all(res.half_planes.violation(v)[: res.n_fixed] <= 1e-9 * scale)
@@ -108,12 +111,13 @@ def test_orca_velocity_meets_every_half_plane_or_is_the_lp3_optimum() -> None:
                 n_checked_lp += 1
     assert n_feasible > 0.5 * N_CASES
     assert n_infeasible > 300 and n_checked_lp == 300
+    assert n_floor > 0
 
 
 def test_lp2_optimum_is_the_projection_on_a_random_sample() -> None:
-    # the LP-2 result is the nearest permitted point to v_pref: check against scipy's QP-free
-    # route: among random permitted points none is nearer, and the KKT condition holds
-    # (v_pref - v is a non-negative combination of the active constraints' outward normals)
+    # the LP-2 result is the nearest permitted point to v_pref iff the KKT condition holds:
+    # v_pref - v is a non-negative combination of the outward normals of the active
+    # constraints (lines and speed circle); scipy's linprog finds such a combination
     rng = np.random.default_rng(5)
     checked = 0
     for _ in range(500):
