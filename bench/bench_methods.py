@@ -7,7 +7,8 @@ intruders around it within a few kilometres, most of them converging on it. Per 
 one call of each:
 
 * paper: ``uav_agent.resolution.resolve`` called as ``uav_agent.guidance`` calls it
-  (speed, heading, compound priority; look-ahead inf; the manoeuvre box);
+  (the intruders within reach during the look-ahead; whole cones, look-ahead inf; speed,
+  heading, compound priority; the manoeuvre box);
 * mvp: ``uav_agent.mvp.mvp_resolve`` (combined mode, same box and radius, look-ahead);
 * orca: ``uav_agent.orca.orca_velocity`` (preferred velocity = current, tau = look-ahead,
   same box).
@@ -79,10 +80,15 @@ def make_geometries(count: int, n: int, seed: int) -> list[Geometry]:
 
 
 def call_paper(g: Geometry) -> object:
+    # as uav_agent.guidance: only the intruders that could come within reach during the
+    # look-ahead, against whole cones (look-ahead inf)
+    speed_bound = float(np.hypot(*g.v_own)) + DV_MAX_MPS
+    reach = RADIUS_M * MARGIN + (speed_bound + np.hypot(g.v_int[:, 0], g.v_int[:, 1])) * LOOKAHEAD_S
+    near = np.hypot(*(g.p_int - g.p_own).T) < reach
     return resolve(
         g.p_own,
         g.v_own,
-        list(zip(g.p_int, g.v_int, strict=True)),
+        list(zip(g.p_int[near], g.v_int[near], strict=True)),
         radius_m=RADIUS_M,
         dv_max_mps=DV_MAX_MPS,
         dheading_max_rad=DHEADING_MAX_RAD,

@@ -333,7 +333,7 @@ def test_matches_rvo2_python_bindings_on_random_cases() -> None:
             assert err <= 1e-3, (case, theirs, ours.v_new_mps)
         else:
             # LP-3: the same least maximum violation (RVO2's float32 point can stray off the
-            # speed circle by a few tenths of a percent when the lines are far out)
+            # speed circle by its rounding when the lines are far out)
             mine = max_violation(ours.half_planes, ours.v_new_mps)
             rvo = max_violation(ours.half_planes, theirs)
             assert abs(mine - rvo) <= 1e-3 * (1.0 + abs(rvo)), (case, mine, rvo)
