@@ -75,12 +75,23 @@ import hashlib
 import math
 import re
 import sys
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import yaml
+
+from broadcaster.config import (
+    ConfigError,
+    FieldError,
+    field_docs,
+    from_data,
+    must,
+    setting,
+    show,
+    to_data,
+)
 
 __all__ = [
     "ADS_B_ALT_MAX_M",
@@ -128,50 +139,140 @@ _ICAO_RE = re.compile(r"[0-9A-Fa-f]{6}")
 _CALLSIGN_RE = re.compile(r"[A-Z0-9 ]{1,8}")
 
 
-class ScenarioError(ValueError):
+class ScenarioError(ConfigError):
     """A scenario file or mapping is invalid. The message is one line:
     ``<source>: <field path>: <what is wrong and what is allowed>``."""
 
 
+# --------------------------------------------------------------------------- field checks
+# Checks for the fields whose rule is more than a type and a range; each takes
+# the value as written and returns it read, or raises config.FieldError.
+
+
+def _name(value: Any) -> str:
+    if not isinstance(value, str) or not _NAME_RE.fullmatch(value):
+        raise must(value, "a non-empty string of A-Z a-z 0-9 _ -")
+    return value
+
+
+def _priority(value: Any) -> tuple[str, ...]:
+    allowed = f"a non-empty list of distinct names from {', '.join(STRATEGIES)}"
+    if not isinstance(value, list) or not value:
+        raise must(value, allowed)
+    for i, item in enumerate(value):
+        if not isinstance(item, str) or item not in STRATEGIES:
+            raise FieldError(f"{show(item)} must be one of {', '.join(STRATEGIES)}", at=f"[{i}]")
+        if item in value[:i]:
+            raise FieldError(f"{show(item)} is listed twice; {allowed}", at=f"[{i}]")
+    return tuple(value)
+
+
+def _icao(value: Any) -> str:
+    if isinstance(value, int) and not isinstance(value, bool):
+        raise FieldError(
+            f"{show(value)} was read as a number; an ICAO address must be a quoted "
+            "string of 6 hex digits, e.g. '4CA123'"
+        )
+    if not isinstance(value, str) or not _ICAO_RE.fullmatch(value):
+        raise must(value, "6 hex digits, e.g. '4CA123'")
+    icao = value.upper()
+    if icao in ("000000", "FFFFFF"):
+        raise must(value, "a valid address (not 000000 or FFFFFF)")
+    return icao
+
+
+def _callsign(value: Any) -> str:
+    allowed = "1-8 characters of the ADS-B alphabet (upper-case A-Z, 0-9, space)"
+    if not isinstance(value, str) or not _CALLSIGN_RE.fullmatch(value) or not value.strip():
+        raise must(value, allowed)
+    return value.rstrip()
+
+
+_POINT_ALLOWED = (
+    f"a pair [x, y] of finite numbers (metres) within +-{_POSITION_LIMIT_M:g} of the origin"
+)
+
+
+def _point(value: Any) -> tuple[float, float]:
+    lim = _POSITION_LIMIT_M
+    if (
+        not isinstance(value, list | tuple)
+        or len(value) != 2
+        or not all(
+            isinstance(v, int | float)
+            and not isinstance(v, bool)
+            and math.isfinite(v)
+            and abs(v) <= lim
+            for v in value
+        )
+    ):
+        raise must(value, _POINT_ALLOWED)
+    return (float(value[0]), float(value[1]))
+
+
+def _waypoints(value: Any) -> tuple[tuple[float, float], ...]:
+    if not isinstance(value, list):
+        raise must(value, "a list")
+    out = []
+    for i, p in enumerate(value):
+        try:
+            out.append(_point(p))
+        except FieldError as exc:
+            raise FieldError(exc.message, at=f"[{i}]") from None
+    return tuple(out)
+
+
+def _integer_seed(path: str, value: Any, source: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ScenarioError(f"{source}: {path}: {show(value)} must be an integer >= 0")
+    return int(value)
+
+
 # --------------------------------------------------------------------------- dataclasses
+# The single source of the format: the fields' types and metadata drive the
+# reader (broadcaster.config.from_data) and the writer (scenario_to_dict).
 
 
 @dataclass(frozen=True)
 class Origin:
     """Origin of the local ENU frame: geodetic latitude, longitude, ellipsoidal height."""
 
-    lat_deg: float = 52.0
-    lon_deg: float = 4.0
-    alt_m: float = 0.0
+    lat_deg: float = setting(default=52.0, ge=-90.0, le=90.0, unit="deg")
+    lon_deg: float = setting(default=4.0, ge=-180.0, le=180.0, unit="deg")
+    alt_m: float = setting(default=0.0, ge=-1.0e4, le=1.0e5, unit="m")
 
 
 @dataclass(frozen=True)
 class Separation:
     """Protected zone: a cylinder of radius ``horizontal_m`` and half-height ``vertical_m``."""
 
-    horizontal_m: float = 10000.0
-    vertical_m: float = 304.8
+    horizontal_m: float = setting(default=10000.0, gt=0.0, unit="m")
+    vertical_m: float = setting(default=304.8, gt=0.0, unit="m")
 
 
 @dataclass(frozen=True)
 class Detection:
     """Conflict detection: conflicts whose loss of separation starts later are ignored."""
 
-    lookahead_s: float = 300.0
+    lookahead_s: float = setting(default=300.0, gt=0.0, unit="s")
 
 
 @dataclass(frozen=True)
 class ResolutionConfig:
     """Resolution limits and the priority rule (paper section 3.2 and 4)."""
 
-    dv_max_mps: float = 28.0
-    dheading_max_deg: float = 45.0
-    k1: float = 0.4
-    k2: float = 0.6
-    cost: str = "paper"
-    margin: float = 1.1
-    priority: tuple[str, ...] = STRATEGIES
-    hold_s: float = 10.0
+    dv_max_mps: float = setting(default=28.0, ge=0.0, unit="m/s")
+    dheading_max_deg: float = setting(default=45.0, ge=0.0, le=180.0, unit="deg")
+    k1: float = setting(default=0.4, ge=0.0)
+    k2: float = setting(default=0.6, ge=0.0)
+    cost: str = setting(default="paper", choices=COSTS)
+    margin: float = setting(default=1.1, ge=1.0)
+    priority: tuple[str, ...] = setting(
+        default=STRATEGIES,
+        check=_priority,
+        allowed=f"non-empty list of distinct names from {', '.join(STRATEGIES)}",
+    )
+    hold_s: float = setting(default=10.0, ge=0.0, unit="s", doc="minimum time a resolution is held")
 
     @property
     def dheading_max_rad(self) -> float:
@@ -189,25 +290,29 @@ class AdsbConfig:
     around it, not with the fleet.
     """
 
-    loss: float = 0.0
-    latency_s: float = 0.0
-    latency_jitter_s: float = 0.0
-    position_noise_m: float = 0.0
-    surveillance_range_m: float | None = None
+    loss: float = setting(default=0.0, ge=0.0, le=1.0)
+    latency_s: float = setting(default=0.0, ge=0.0, unit="s")
+    latency_jitter_s: float = setting(default=0.0, ge=0.0, unit="s")
+    position_noise_m: float = setting(default=0.0, ge=0.0, unit="m")
+    surveillance_range_m: float | None = setting(
+        default=None, gt=0.0, unit="m", doc="null: unlimited"
+    )
 
 
 @dataclass(frozen=True)
 class TrackerConfig:
-    filter: str = "ukf-batched"
-    track_timeout_s: float = 10.0
+    """Which tracking filter the UAVs run and when a silent track is dropped."""
+
+    filter: str = setting(default="ukf-batched", choices=FILTERS)
+    track_timeout_s: float = setting(default=10.0, gt=0.0, unit="s")
 
 
 @dataclass(frozen=True)
 class Performance:
     """Point-mass UAV limits; the defaults suit a fixed-wing UAV."""
 
-    turn_rate_max_dps: float = 3.0
-    accel_mps2: float = 2.0
+    turn_rate_max_dps: float = setting(default=3.0, gt=0.0, unit="deg/s")
+    accel_mps2: float = setting(default=2.0, gt=0.0, unit="m/s^2")
 
     @property
     def turn_rate_max_radps(self) -> float:
@@ -219,20 +324,34 @@ def _velocity(heading_deg: float, speed_mps: float) -> tuple[float, float]:
     return (speed_mps * math.sin(h), speed_mps * math.cos(h))
 
 
+_ICAO_DOC = "6 hex digits (derived from id when absent)"
+_CALLSIGN_DOC = "1-8 of A-Z 0-9 space (derived from id when absent)"
+
+
 @dataclass(frozen=True)
 class UavSpec:
     """A cooperative UAV: flies from ``start_m`` to ``goal_m`` and avoids."""
 
-    id: str
-    icao: str
-    callsign: str
-    start_m: tuple[float, float]
-    alt_m: float
-    heading_deg: float
-    speed_mps: float
-    goal_m: tuple[float, float]
+    id: str = setting(check=_name, allowed="str [A-Za-z0-9_-]+")
+    icao: str = setting(check=_icao, absent="", allowed=_ICAO_DOC)
+    callsign: str = setting(check=_callsign, absent="", allowed=_CALLSIGN_DOC)
+    start_m: tuple[float, float] = setting(check=_point, allowed="[x, y]", unit="m")
+    alt_m: float = setting(ge=ADS_B_ALT_MIN_M, le=ADS_B_ALT_MAX_M, unit="m")
+    heading_deg: float = setting(ge=0.0, lt=360.0, unit="deg")
+    speed_mps: float = setting(gt=0.0, unit="m/s")
+    goal_m: tuple[float, float] = setting(check=_point, allowed="[x, y]", unit="m")
 
     kind: ClassVar[str] = "uav"
+
+    def config_finish(self) -> UavSpec:
+        """Derive an absent icao/callsign; the goal must differ from the start."""
+        if math.dist(self.goal_m, self.start_m) < 1e-6:
+            raise FieldError(f"{show(list(self.goal_m))} must differ from start_m", at="goal_m")
+        return replace(
+            self,
+            icao=self.icao or derive_icao(self.id),
+            callsign=self.callsign or derive_callsign(self.id),
+        )
 
     @property
     def icao_int(self) -> int:
@@ -250,26 +369,58 @@ class UavSpec:
 
 @dataclass(frozen=True)
 class SpeedChange:
-    t_s: float
-    speed_mps: float
+    """A scripted intruder's new speed from ``t_s`` on."""
+
+    t_s: float = setting(ge=0.0, unit="s")
+    speed_mps: float = setting(gt=0.0, unit="m/s")
 
 
 @dataclass(frozen=True)
 class IntruderSpec:
     """A scripted intruder: flies its script, broadcasts ADS-B, never avoids."""
 
-    id: str
-    icao: str
-    callsign: str
-    start_m: tuple[float, float]
-    alt_m: float
-    heading_deg: float
-    speed_mps: float
-    turn_rate_dps: float = 0.0
-    waypoints_m: tuple[tuple[float, float], ...] = ()
+    id: str = setting(check=_name, allowed="str [A-Za-z0-9_-]+")
+    icao: str = setting(check=_icao, absent="", allowed=_ICAO_DOC)
+    callsign: str = setting(check=_callsign, absent="", allowed=_CALLSIGN_DOC)
+    start_m: tuple[float, float] = setting(check=_point, allowed="[x, y]", unit="m")
+    alt_m: float = setting(ge=ADS_B_ALT_MIN_M, le=ADS_B_ALT_MAX_M, unit="m")
+    heading_deg: float = setting(ge=0.0, lt=360.0, unit="deg")
+    speed_mps: float = setting(gt=0.0, unit="m/s")
+    turn_rate_dps: float = setting(default=0.0, ge=-30.0, le=30.0, unit="deg/s")
+    waypoints_m: tuple[tuple[float, float], ...] = setting(
+        default=(), check=_waypoints, allowed="list of [x, y]", unit="m"
+    )
     speed_changes: tuple[SpeedChange, ...] = ()
 
     kind: ClassVar[str] = "intruder"
+
+    def config_finish(self) -> IntruderSpec:
+        """Derive an absent icao/callsign; check the script's cross-field rules."""
+        if self.waypoints_m and self.turn_rate_dps < 0.0:
+            raise FieldError(
+                f"{show(self.turn_rate_dps)} must be >= 0 when waypoints_m is given "
+                "(it is then the turn-rate limit for steering to the waypoints)",
+                at="turn_rate_dps",
+            )
+        previous = self.start_m
+        for i, p in enumerate(self.waypoints_m):
+            if math.dist(p, previous) < 1e-6:
+                what = "start_m" if i == 0 else f"waypoints_m[{i - 1}]"
+                raise FieldError(f"{show(list(p))} must differ from {what}", at=f"waypoints_m[{i}]")
+            previous = p
+        for i in range(1, len(self.speed_changes)):
+            change, before = self.speed_changes[i], self.speed_changes[i - 1]
+            if change.t_s <= before.t_s:
+                raise FieldError(
+                    f"{show(change.t_s)} must be later than the previous change "
+                    f"({show(before.t_s)}); list speed changes in time order",
+                    at=f"speed_changes[{i}].t_s",
+                )
+        return replace(
+            self,
+            icao=self.icao or derive_icao(self.id),
+            callsign=self.callsign or derive_callsign(self.id),
+        )
 
     @property
     def icao_int(self) -> int:
@@ -289,25 +440,66 @@ class IntruderSpec:
         return _velocity(self.heading_deg, self.speed_mps)
 
 
+_DEFAULT_ORIGIN = Origin()
+_DEFAULT_SEPARATION = Separation()
+_DEFAULT_DETECTION = Detection()
+_DEFAULT_RESOLUTIONCONFIG = ResolutionConfig()
+_DEFAULT_ADSBCONFIG = AdsbConfig()
+_DEFAULT_TRACKERCONFIG = TrackerConfig()
+_DEFAULT_PERFORMANCE = Performance()
+
+
 @dataclass(frozen=True)
 class Scenario:
-    name: str
-    description: str
-    seed: int
-    duration_s: float
-    step_s: float
-    clock: str
-    time_scale: float
-    origin: Origin
-    separation: Separation
-    detection: Detection
-    resolution: ResolutionConfig
-    adsb: AdsbConfig
-    tracker: TrackerConfig
-    performance: Performance
-    uavs: tuple[UavSpec, ...]
+    """A whole scenario file, validated, with every derived field explicit."""
+
+    name: str = setting(check=_name, allowed="str [A-Za-z0-9_-]+")
+    description: str = setting(absent="")
+    seed: int = setting(ge=0, absent=0, doc="--seed overrides it")
+    duration_s: float = setting(gt=0.0, unit="s")
+    step_s: float = setting(gt=0.0, le=1.0, absent=0.1, unit="s")
+    clock: str = setting(choices=CLOCKS, absent="lockstep")
+    time_scale: float = setting(gt=0.0, absent=1.0, doc="realtime only")
+    origin: Origin = setting(absent=_DEFAULT_ORIGIN)  # noqa: RUF009 (frozen)
+    separation: Separation = setting(absent=_DEFAULT_SEPARATION)  # noqa: RUF009 (frozen)
+    detection: Detection = setting(absent=_DEFAULT_DETECTION)  # noqa: RUF009 (frozen)
+    resolution: ResolutionConfig = setting(absent=_DEFAULT_RESOLUTIONCONFIG)  # noqa: RUF009 (frozen)
+    adsb: AdsbConfig = setting(absent=_DEFAULT_ADSBCONFIG)  # noqa: RUF009 (frozen)
+    tracker: TrackerConfig = setting(absent=_DEFAULT_TRACKERCONFIG)  # noqa: RUF009 (frozen)
+    performance: Performance = setting(absent=_DEFAULT_PERFORMANCE)  # noqa: RUF009 (frozen)
+    uavs: tuple[UavSpec, ...] = setting(doc="non-empty")
     intruders: tuple[IntruderSpec, ...] = ()
-    source: str = field(default="<memory>", compare=False)
+    source: str = setting(default="<memory>", compare=False, data=False)
+
+    def config_finish(self) -> Scenario:
+        """Rules across fields: step within duration, at least one UAV, ids and
+        ICAO addresses unique among all aircraft."""
+        if self.step_s > self.duration_s:
+            raise FieldError(
+                f"{show(self.step_s)} must be <= duration_s ({show(self.duration_s)})",
+                at="step_s",
+            )
+        if not self.uavs:
+            raise FieldError("[] must be a non-empty list of UAVs", at="uavs")
+        paths = [f"uavs[{i}]" for i in range(len(self.uavs))]
+        paths += [f"intruders[{i}]" for i in range(len(self.intruders))]
+        seen_id: dict[str, str] = {}
+        seen_icao: dict[str, str] = {}
+        for path, a in zip(paths, self.aircraft, strict=True):
+            if a.id in seen_id:
+                raise FieldError(
+                    f"{show(a.id)} is already used by {seen_id[a.id]}", at=f"{path}.id"
+                )
+            seen_id[a.id] = path
+            if a.icao in seen_icao:
+                other = seen_icao[a.icao]
+                raise FieldError(
+                    f"{a.icao} (of {a.id!r}) is also the address of {other!r}; "
+                    "ICAO addresses must be unique; give one of them an explicit icao",
+                    at=f"{path}.icao",
+                )
+            seen_icao[a.icao] = a.id
+        return self
 
     @property
     def aircraft(self) -> tuple[UavSpec | IntruderSpec, ...]:
@@ -359,464 +551,22 @@ def derive_callsign(aircraft_id: str) -> str:
 # --------------------------------------------------------------------------- validation
 
 
-def _show(value: object) -> str:
-    """A value as the user wrote it, on one short line."""
-    if value is True:
-        text = "true"
-    elif value is False:
-        text = "false"
-    elif value is None:
-        text = "null"
-    elif isinstance(value, str):
-        text = repr(value)
-    elif isinstance(value, float) and value.is_integer():
-        text = str(int(value))
-    elif isinstance(value, list | tuple):
-        text = "[" + ", ".join(_show(v) for v in value) + "]"
-    else:
-        text = str(value)
-    text = " ".join(text.split())
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _kind(value: object) -> str:
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, list | tuple):
-        return "a list"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, int | float):
-        return "a number"
-    if value is None:
-        return "nothing:"
-    return type(value).__name__
-
-
-class _Ctx:
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, path: str, message: str) -> ScenarioError:
-        where = f"{self.source}: {path}: " if path else f"{self.source}: "
-        return ScenarioError(" ".join((where + message).split()))
-
-    def value_error(self, path: str, value: object, allowed: str) -> ScenarioError:
-        return self.fail(path, f"{_show(value)} must be {allowed}")
-
-
-def _join(path: str, key: str) -> str:
-    return f"{path}.{key}" if path else key
-
-
-_T = TypeVar("_T")
-
-
-class _Section:
-    """One mapping being read: every key must be taken, unknown keys are errors."""
-
-    def __init__(self, ctx: _Ctx, path: str, data: object, allowed: Sequence[str]) -> None:
-        if not isinstance(data, Mapping):
-            what = "the top level" if not path else "this field"
-            raise ctx.fail(path, f"{what} must be a mapping, got {_kind(data)} {_show(data)}")
-        for key in data:
-            if not isinstance(key, str):
-                raise ctx.fail(path, f"key {_show(key)} must be a string")
-            if key not in allowed:
-                raise ctx.fail(_join(path, key), f"unknown key; allowed: {', '.join(allowed)}")
-        self.ctx = ctx
-        self.path = path
-        self.data = data
-
-    def has(self, key: str) -> bool:
-        return key in self.data
-
-    def get(self, key: str, check: Callable[[_Ctx, str, Any], _T], default: _T | None = None) -> _T:
-        """The checked value of ``key``; required when ``default`` is None."""
-        if key not in self.data:
-            if default is None:
-                raise self.ctx.fail(_join(self.path, key), "required field missing")
-            return default
-        return check(self.ctx, _join(self.path, key), self.data[key])
-
-
-def _is_number(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def _number(
-    low: float | None = None,
-    high: float | None = None,
-    *,
-    low_open: bool = False,
-    high_open: bool = False,
-) -> Callable[[_Ctx, str, Any], float]:
-    """Checker for a finite number in a range (bool is not a number)."""
-    if low is not None and high is not None:
-        lo = ">" if low_open else ">="
-        hi = "<" if high_open else "<="
-        allowed = f"a finite number {lo} {low:g} and {hi} {high:g}"
-    elif low is not None:
-        allowed = f"a finite number {'>' if low_open else '>='} {low:g}"
-    elif high is not None:
-        allowed = f"a finite number {'<' if high_open else '<='} {high:g}"
-    else:
-        allowed = "a finite number"
-
-    def check(ctx: _Ctx, path: str, value: Any) -> float:
-        if not _is_number(value) or not math.isfinite(value):
-            raise ctx.value_error(path, value, allowed)
-        x = float(value)
-        if low is not None and (x < low or (low_open and x == low)):
-            raise ctx.value_error(path, value, allowed)
-        if high is not None and (x > high or (high_open and x == high)):
-            raise ctx.value_error(path, value, allowed)
-        return x
-
-    return check
-
-
-_positive = _number(0.0, low_open=True)
-_non_negative = _number(0.0)
-_finite = _number()
-
-
-def _integer_seed(ctx: _Ctx, path: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ctx.value_error(path, value, "an integer >= 0")
-    return int(value)
-
-
-def _text(ctx: _Ctx, path: str, value: Any) -> str:
-    if not isinstance(value, str):
-        raise ctx.value_error(path, value, "a string")
-    return value
-
-
-def _name(ctx: _Ctx, path: str, value: Any) -> str:
-    if not isinstance(value, str) or not _NAME_RE.fullmatch(value):
-        raise ctx.value_error(path, value, "a non-empty string of A-Z a-z 0-9 _ -")
-    return value
-
-
-def _enum(choices: Sequence[str]) -> Callable[[_Ctx, str, Any], str]:
-    def check(ctx: _Ctx, path: str, value: Any) -> str:
-        if not isinstance(value, str) or value not in choices:
-            raise ctx.value_error(path, value, f"one of {', '.join(choices)}")
-        return value
-
-    return check
-
-
-def _priority(ctx: _Ctx, path: str, value: Any) -> tuple[str, ...]:
-    allowed = f"a non-empty list of distinct names from {', '.join(STRATEGIES)}"
-    if not isinstance(value, list) or not value:
-        raise ctx.value_error(path, value, allowed)
-    for i, item in enumerate(value):
-        if not isinstance(item, str) or item not in STRATEGIES:
-            raise ctx.value_error(f"{path}[{i}]", item, f"one of {', '.join(STRATEGIES)}")
-        if item in value[:i]:
-            raise ctx.fail(f"{path}[{i}]", f"{_show(item)} is listed twice; {allowed}")
-    return tuple(value)
-
-
-def _icao(ctx: _Ctx, path: str, value: Any) -> str:
-    if isinstance(value, int) and not isinstance(value, bool):
-        raise ctx.fail(
-            path,
-            f"{_show(value)} was read as a number; an ICAO address must be a quoted "
-            "string of 6 hex digits, e.g. '4CA123'",
-        )
-    if not isinstance(value, str) or not _ICAO_RE.fullmatch(value):
-        raise ctx.value_error(path, value, "6 hex digits, e.g. '4CA123'")
-    icao = value.upper()
-    if icao in ("000000", "FFFFFF"):
-        raise ctx.value_error(path, value, "a valid address (not 000000 or FFFFFF)")
-    return icao
-
-
-def _callsign(ctx: _Ctx, path: str, value: Any) -> str:
-    allowed = "1-8 characters of the ADS-B alphabet (upper-case A-Z, 0-9, space)"
-    if not isinstance(value, str) or not _CALLSIGN_RE.fullmatch(value) or not value.strip():
-        raise ctx.value_error(path, value, allowed)
-    return value.rstrip()
-
-
-def _point(ctx: _Ctx, path: str, value: Any) -> tuple[float, float]:
-    lim = _POSITION_LIMIT_M
-    allowed = f"a pair [x, y] of finite numbers (metres) within +-{lim:g} of the origin"
-    if (
-        not isinstance(value, list | tuple)
-        or len(value) != 2
-        or not all(_is_number(v) and math.isfinite(v) and abs(v) <= lim for v in value)
-    ):
-        raise ctx.value_error(path, value, allowed)
-    return (float(value[0]), float(value[1]))
-
-
-def _list(ctx: _Ctx, path: str, value: Any) -> list[Any]:
-    if not isinstance(value, list):
-        raise ctx.value_error(path, value, "a list")
-    return value
-
-
-_heading = _number(0.0, 360.0, high_open=True)
-_altitude = _number(ADS_B_ALT_MIN_M, ADS_B_ALT_MAX_M)
-
-_TOP_KEYS = (
-    "name",
-    "description",
-    "seed",
-    "duration_s",
-    "step_s",
-    "clock",
-    "time_scale",
-    "origin",
-    "separation",
-    "detection",
-    "resolution",
-    "adsb",
-    "tracker",
-    "performance",
-    "uavs",
-    "intruders",
-)
-_COMMON_AIRCRAFT_KEYS = ("id", "icao", "callsign", "start_m", "alt_m", "heading_deg", "speed_mps")
-_UAV_KEYS = (*_COMMON_AIRCRAFT_KEYS, "goal_m")
-_INTRUDER_KEYS = (*_COMMON_AIRCRAFT_KEYS, "turn_rate_dps", "waypoints_m", "speed_changes")
-
-
-def _section(ctx: _Ctx, s: _Section, key: str, keys: Sequence[str]) -> _Section | None:
-    if not s.has(key):
-        return None
-    return _Section(ctx, key, s.data[key], keys)
-
-
-def _parse_origin(ctx: _Ctx, top: _Section) -> Origin:
-    d = Origin()
-    s = _section(ctx, top, "origin", ("lat_deg", "lon_deg", "alt_m"))
-    if s is None:
-        return d
-    return Origin(
-        lat_deg=s.get("lat_deg", _number(-90.0, 90.0), d.lat_deg),
-        lon_deg=s.get("lon_deg", _number(-180.0, 180.0), d.lon_deg),
-        alt_m=s.get("alt_m", _number(-1.0e4, 1.0e5), d.alt_m),
-    )
-
-
-def _parse_separation(ctx: _Ctx, top: _Section) -> Separation:
-    d = Separation()
-    s = _section(ctx, top, "separation", ("horizontal_m", "vertical_m"))
-    if s is None:
-        return d
-    return Separation(
-        horizontal_m=s.get("horizontal_m", _positive, d.horizontal_m),
-        vertical_m=s.get("vertical_m", _positive, d.vertical_m),
-    )
-
-
-def _parse_detection(ctx: _Ctx, top: _Section) -> Detection:
-    d = Detection()
-    s = _section(ctx, top, "detection", ("lookahead_s",))
-    if s is None:
-        return d
-    return Detection(lookahead_s=s.get("lookahead_s", _positive, d.lookahead_s))
-
-
-def _parse_resolution(ctx: _Ctx, top: _Section) -> ResolutionConfig:
-    d = ResolutionConfig()
-    keys = ("dv_max_mps", "dheading_max_deg", "k1", "k2", "cost", "margin", "priority", "hold_s")
-    s = _section(ctx, top, "resolution", keys)
-    if s is None:
-        return d
-    return ResolutionConfig(
-        dv_max_mps=s.get("dv_max_mps", _non_negative, d.dv_max_mps),
-        dheading_max_deg=s.get("dheading_max_deg", _number(0.0, 180.0), d.dheading_max_deg),
-        k1=s.get("k1", _non_negative, d.k1),
-        k2=s.get("k2", _non_negative, d.k2),
-        cost=s.get("cost", _enum(COSTS), d.cost),
-        margin=s.get("margin", _number(1.0), d.margin),
-        priority=s.get("priority", _priority, d.priority),
-        hold_s=s.get("hold_s", _non_negative, d.hold_s),
-    )
-
-
-def _parse_adsb(ctx: _Ctx, top: _Section) -> AdsbConfig:
-    d = AdsbConfig()
-    keys = ("loss", "latency_s", "latency_jitter_s", "position_noise_m", "surveillance_range_m")
-    s = _section(ctx, top, "adsb", keys)
-    if s is None:
-        return d
-    return AdsbConfig(
-        loss=s.get("loss", _number(0.0, 1.0), d.loss),
-        latency_s=s.get("latency_s", _non_negative, d.latency_s),
-        latency_jitter_s=s.get("latency_jitter_s", _non_negative, d.latency_jitter_s),
-        position_noise_m=s.get("position_noise_m", _non_negative, d.position_noise_m),
-        surveillance_range_m=(  # absent or null: unlimited
-            s.get("surveillance_range_m", _positive)
-            if s.data.get("surveillance_range_m") is not None
-            else None
-        ),
-    )
-
-
-def _parse_tracker(ctx: _Ctx, top: _Section) -> TrackerConfig:
-    d = TrackerConfig()
-    s = _section(ctx, top, "tracker", ("filter", "track_timeout_s"))
-    if s is None:
-        return d
-    return TrackerConfig(
-        filter=s.get("filter", _enum(FILTERS), d.filter),
-        track_timeout_s=s.get("track_timeout_s", _positive, d.track_timeout_s),
-    )
-
-
-def _parse_performance(ctx: _Ctx, top: _Section) -> Performance:
-    d = Performance()
-    s = _section(ctx, top, "performance", ("turn_rate_max_dps", "accel_mps2"))
-    if s is None:
-        return d
-    return Performance(
-        turn_rate_max_dps=s.get("turn_rate_max_dps", _positive, d.turn_rate_max_dps),
-        accel_mps2=s.get("accel_mps2", _positive, d.accel_mps2),
-    )
-
-
-def _aircraft_common(ctx: _Ctx, s: _Section) -> dict[str, Any]:
-    aircraft_id = s.get("id", _name)
-    icao = s.get("icao", _icao, "") or derive_icao(aircraft_id)
-    callsign = s.get("callsign", _callsign, "") or derive_callsign(aircraft_id)
-    return {
-        "id": aircraft_id,
-        "icao": icao,
-        "callsign": callsign,
-        "start_m": s.get("start_m", _point),
-        "alt_m": s.get("alt_m", _altitude),
-        "heading_deg": s.get("heading_deg", _heading),
-        "speed_mps": s.get("speed_mps", _positive),
-    }
-
-
-def _parse_uav(ctx: _Ctx, path: str, data: object) -> UavSpec:
-    s = _Section(ctx, path, data, _UAV_KEYS)
-    common = _aircraft_common(ctx, s)
-    goal = s.get("goal_m", _point)
-    if math.dist(goal, common["start_m"]) < 1e-6:
-        raise ctx.fail(f"{path}.goal_m", f"{_show(list(goal))} must differ from start_m")
-    return UavSpec(**common, goal_m=goal)
-
-
-def _parse_speed_changes(ctx: _Ctx, path: str, value: Any) -> tuple[SpeedChange, ...]:
-    out: list[SpeedChange] = []
-    for i, item in enumerate(_list(ctx, path, value)):
-        s = _Section(ctx, f"{path}[{i}]", item, ("t_s", "speed_mps"))
-        change = SpeedChange(
-            t_s=s.get("t_s", _non_negative), speed_mps=s.get("speed_mps", _positive)
-        )
-        if out and change.t_s <= out[-1].t_s:
-            raise ctx.fail(
-                f"{path}[{i}].t_s",
-                f"{_show(change.t_s)} must be later than the previous change "
-                f"({_show(out[-1].t_s)}); list speed changes in time order",
-            )
-        out.append(change)
-    return tuple(out)
-
-
-def _parse_waypoints(ctx: _Ctx, path: str, value: Any) -> tuple[tuple[float, float], ...]:
-    return tuple(_point(ctx, f"{path}[{i}]", p) for i, p in enumerate(_list(ctx, path, value)))
-
-
-def _parse_intruder(ctx: _Ctx, path: str, data: object) -> IntruderSpec:
-    s = _Section(ctx, path, data, _INTRUDER_KEYS)
-    common = _aircraft_common(ctx, s)
-    turn_rate = s.get("turn_rate_dps", _number(-30.0, 30.0), 0.0)
-    no_waypoints: tuple[tuple[float, float], ...] = ()
-    waypoints = s.get("waypoints_m", _parse_waypoints, no_waypoints)
-    if waypoints and turn_rate < 0.0:
-        raise ctx.fail(
-            f"{path}.turn_rate_dps",
-            f"{_show(turn_rate)} must be >= 0 when waypoints_m is given "
-            "(it is then the turn-rate limit for steering to the waypoints)",
-        )
-    previous = common["start_m"]
-    for i, p in enumerate(waypoints):
-        if math.dist(p, previous) < 1e-6:
-            what = "start_m" if i == 0 else f"waypoints_m[{i - 1}]"
-            raise ctx.fail(f"{path}.waypoints_m[{i}]", f"{_show(list(p))} must differ from {what}")
-        previous = p
-    no_changes: tuple[SpeedChange, ...] = ()
-    speed_changes = s.get("speed_changes", _parse_speed_changes, no_changes)
-    return IntruderSpec(
-        **common, turn_rate_dps=turn_rate, waypoints_m=waypoints, speed_changes=speed_changes
-    )
-
-
 def parse_scenario(data: object, *, source: str) -> Scenario:
     """Validate plain data (as loaded from YAML or JSON) into a :class:`Scenario`.
 
     ``source`` names the origin of the data in error messages (usually a path).
     Raises :class:`ScenarioError` with a one-line message on any problem.
     """
-    ctx = _Ctx(source)
-    top = _Section(ctx, "", data, _TOP_KEYS)
-    name = top.get("name", _name)
-    description = top.get("description", _text, "")
-    seed = top.get("seed", _integer_seed, 0)
-    duration_s = top.get("duration_s", _positive)
-    step_s = top.get("step_s", _number(0.0, 1.0, low_open=True), 0.1)
-    if step_s > duration_s:
-        raise ctx.fail("step_s", f"{_show(step_s)} must be <= duration_s ({_show(duration_s)})")
-    clock = top.get("clock", _enum(CLOCKS), "lockstep")
-    time_scale = top.get("time_scale", _positive, 1.0)
+    try:
+        scenario = from_data(Scenario, data, source=source)
+    except ConfigError as exc:
+        raise ScenarioError(str(exc)) from None
+    return replace(scenario, source=source)
 
-    uav_data = top.get("uavs", _list)
-    if not uav_data:
-        raise ctx.fail("uavs", "[] must be a non-empty list of UAVs")
-    uavs = tuple(_parse_uav(ctx, f"uavs[{i}]", u) for i, u in enumerate(uav_data))
-    no_intruders: list[Any] = []
-    intruder_data = top.get("intruders", _list, no_intruders)
-    intruders = tuple(
-        _parse_intruder(ctx, f"intruders[{i}]", u) for i, u in enumerate(intruder_data)
-    )
 
-    paths = [f"uavs[{i}]" for i in range(len(uavs))]
-    paths += [f"intruders[{i}]" for i in range(len(intruders))]
-    aircraft: list[UavSpec | IntruderSpec] = [*uavs, *intruders]
-    seen_id: dict[str, str] = {}
-    seen_icao: dict[str, str] = {}
-    for path, a in zip(paths, aircraft, strict=True):
-        if a.id in seen_id:
-            raise ctx.fail(f"{path}.id", f"{_show(a.id)} is already used by {seen_id[a.id]}")
-        seen_id[a.id] = path
-        if a.icao in seen_icao:
-            other = seen_icao[a.icao]
-            raise ctx.fail(
-                f"{path}.icao",
-                f"{a.icao} (of {a.id!r}) is also the address of {other!r}; "
-                "ICAO addresses must be unique; give one of them an explicit icao",
-            )
-        seen_icao[a.icao] = a.id
-
-    return Scenario(
-        name=name,
-        description=description,
-        seed=seed,
-        duration_s=duration_s,
-        step_s=step_s,
-        clock=clock,
-        time_scale=time_scale,
-        origin=_parse_origin(ctx, top),
-        separation=_parse_separation(ctx, top),
-        detection=_parse_detection(ctx, top),
-        resolution=_parse_resolution(ctx, top),
-        adsb=_parse_adsb(ctx, top),
-        tracker=_parse_tracker(ctx, top),
-        performance=_parse_performance(ctx, top),
-        uavs=uavs,
-        intruders=intruders,
-        source=source,
-    )
+def scenario_field_docs() -> list[str]:
+    """One line per field of the scenario format (``uavsim validate --fields``)."""
+    return field_docs(Scenario)
 
 
 # --------------------------------------------------------------------------- YAML loading
@@ -886,7 +636,7 @@ def load_scenario(path: str | Path, *, seed: int | None = None) -> Scenario:
     if data is None:
         raise ScenarioError(f"{source}: empty file; the top level must be a mapping")
     if seed is not None:
-        _integer_seed(_Ctx(source), "--seed", seed)
+        _integer_seed("--seed", seed, source)
     scenario = parse_scenario(data, source=source)
     if seed is not None:
         scenario = replace(scenario, seed=seed)
@@ -896,75 +646,13 @@ def load_scenario(path: str | Path, *, seed: int | None = None) -> Scenario:
 # --------------------------------------------------------------------------- plain data
 
 
-def _aircraft_dict(a: UavSpec | IntruderSpec) -> dict[str, Any]:
-    d: dict[str, Any] = {
-        "id": a.id,
-        "icao": a.icao,
-        "callsign": a.callsign,
-        "start_m": list(a.start_m),
-        "alt_m": a.alt_m,
-        "heading_deg": a.heading_deg,
-        "speed_mps": a.speed_mps,
-    }
-    if isinstance(a, UavSpec):
-        d["goal_m"] = list(a.goal_m)
-    else:
-        d["turn_rate_dps"] = a.turn_rate_dps
-        d["waypoints_m"] = [list(p) for p in a.waypoints_m]
-        d["speed_changes"] = [{"t_s": c.t_s, "speed_mps": c.speed_mps} for c in a.speed_changes]
-    return d
-
-
 def scenario_to_dict(s: Scenario, *, include_source: bool = True) -> dict[str, Any]:
     """Plain data (JSON-serialisable) with every field, derived ones made explicit.
 
     Without ``source`` the result is a valid scenario mapping again:
     ``scenario_from_dict(scenario_to_dict(s)) == s``.
     """
-    r = s.resolution
-    d: dict[str, Any] = {
-        "name": s.name,
-        "description": s.description,
-        "seed": s.seed,
-        "duration_s": s.duration_s,
-        "step_s": s.step_s,
-        "clock": s.clock,
-        "time_scale": s.time_scale,
-        "origin": {
-            "lat_deg": s.origin.lat_deg,
-            "lon_deg": s.origin.lon_deg,
-            "alt_m": s.origin.alt_m,
-        },
-        "separation": {
-            "horizontal_m": s.separation.horizontal_m,
-            "vertical_m": s.separation.vertical_m,
-        },
-        "detection": {"lookahead_s": s.detection.lookahead_s},
-        "resolution": {
-            "dv_max_mps": r.dv_max_mps,
-            "dheading_max_deg": r.dheading_max_deg,
-            "k1": r.k1,
-            "k2": r.k2,
-            "cost": r.cost,
-            "margin": r.margin,
-            "priority": list(r.priority),
-            "hold_s": r.hold_s,
-        },
-        "adsb": {
-            "loss": s.adsb.loss,
-            "latency_s": s.adsb.latency_s,
-            "latency_jitter_s": s.adsb.latency_jitter_s,
-            "position_noise_m": s.adsb.position_noise_m,
-            "surveillance_range_m": s.adsb.surveillance_range_m,
-        },
-        "tracker": {"filter": s.tracker.filter, "track_timeout_s": s.tracker.track_timeout_s},
-        "performance": {
-            "turn_rate_max_dps": s.performance.turn_rate_max_dps,
-            "accel_mps2": s.performance.accel_mps2,
-        },
-        "uavs": [_aircraft_dict(u) for u in s.uavs],
-        "intruders": [_aircraft_dict(i) for i in s.intruders],
-    }
+    d: dict[str, Any] = to_data(s)
     if include_source:
         d["source"] = s.source
     return d
