@@ -24,18 +24,23 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import json
 import math
 import types
 import typing
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any, TypeVar, Union
 
 __all__ = [
     "ConfigError",
     "FieldError",
+    "dump_json",
     "field_docs",
     "from_data",
+    "load_json",
     "must",
+    "read_value",
     "setting",
     "show",
     "to_data",
@@ -329,6 +334,33 @@ def from_data(cls: type[_T], data: object, *, source: str, path: str = "") -> _T
 def read_value(tp: Any, data: object, *, source: str, path: str) -> Any:
     """Read one value of type ``tp`` (a dataclass, a tuple type, a scalar) strictly."""
     return _Reader(source).value(tp, _Meta(), data, path)
+
+
+def load_json(cls: type[_T], path: str | Path) -> _T:
+    """Read a JSON file (as written from :func:`to_data`) into ``cls``, strictly.
+
+    Any problem -- missing or unreadable file, not JSON, a wrong field -- is a
+    :class:`ConfigError` whose one-line message starts with the path.
+    """
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{source}: file not found") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{source}: not UTF-8 text ({exc.reason})") from None
+    except OSError as exc:
+        raise ConfigError(f"{source}: cannot read: {exc.strerror}") from None
+    try:
+        data = json.loads(text)
+    except ValueError as exc:
+        raise ConfigError(" ".join(f"{source}: not JSON: {exc}".split())) from None
+    return from_data(cls, data, source=source)
+
+
+def dump_json(obj: object) -> str:
+    """The JSON text of :func:`to_data` of ``obj`` (sorted keys, indented, newline-ended)."""
+    return json.dumps(to_data(obj), indent=2, sort_keys=True) + "\n"
 
 
 def to_data(obj: object) -> Any:

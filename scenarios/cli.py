@@ -99,7 +99,7 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_agent(args: argparse.Namespace) -> int:
-    if "--config" in args.rest and "--scenario-json" not in args.rest:
+    if "--config" in args.rest and "--config-json" not in args.rest:
         # A deployed agent: one YAML file says everything (scenarios.deploy).
         deploy_parser = argparse.ArgumentParser(
             prog="uavsim agent --config", description="Run one UAV from an agent file."

@@ -22,47 +22,35 @@ about it (time synchronisation is assumed, as every ADS-B transmitter assumes
 GNSS time). It does not wait for a runner or for its peers: a member that
 joins late simply starts hearing the others and building its tracks.
 
-Validation reuses the scenario schema: the file is checked as a one-UAV
-scenario, and a bad field fails at load with one line naming the file and the
-field (`uav.speed_mps: -5 must be a finite number > 0`), exit code 2.
+Validation is the strict typed reader of `broadcaster.config`: the deployment
+keys are the fields of :class:`Deployment`, the airspace sections are the
+scenario schema's own (`scenarios.schema`), and the whole is then checked as a
+one-UAV scenario. A bad field fails at load with one line naming the file and
+the field (`uav.speed_mps: -5 must be a finite number > 0`), exit code 2.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import re
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from broadcaster.config import ConfigError, from_data, must, setting
 from broadcaster.node import NodeSettings
 from broadcaster.zenoh_io import TlsFiles, make_config
-from scenarios.schema import ScenarioError, parse_scenario, scenario_to_dict
+from scenarios.assemble import agent_config
+from scenarios.schema import Scenario, ScenarioError, UavSpec, parse_scenario, scenario_to_dict
+from uav_agent.process import AgentProcessConfig
 
-__all__ = ["AgentFile", "load_agent_file", "main"]
+__all__ = ["AgentFile", "Deployment", "TlsSection", "ZenohSection", "load_agent_file", "main"]
 
-_TOP = {
-    "run",
-    "start_utc",
-    "time_scale",
-    "duration_s",
-    "log_dir",
-    "uav",
-    "zenoh",
-    "tls",
-    "origin",
-    "separation",
-    "detection",
-    "resolution",
-    "adsb",
-    "tracker",
-    "performance",
-}
-_ZENOH = {"mode", "connect", "listen", "multicast_scouting", "config"}
-_TLS = {"ca", "cert", "key", "mtls"}
 _SCENARIO_SECTIONS = (
     "origin",
     "separation",
@@ -74,30 +62,113 @@ _SCENARIO_SECTIONS = (
 )
 
 
-class AgentFile:
-    """A validated agent file: the one-UAV scenario plus the deployment settings."""
+_RUN_RE = re.compile(r"[A-Za-z0-9_-]+")
 
-    def __init__(
-        self,
-        scenario: dict[str, Any],
-        uav_id: str,
-        settings: NodeSettings,
-        zenoh: dict[str, Any],
-        tls: TlsFiles | None,
-    ) -> None:
-        self.scenario = scenario
-        self.uav_id = uav_id
-        self.settings = settings
-        self.zenoh = zenoh
-        self.tls = tls
+
+def _run_id(value: Any) -> str:
+    if not isinstance(value, str) or not _RUN_RE.fullmatch(value):
+        raise must(value, "the fleet's run id (A-Z a-z 0-9 _ -)")
+    return value
+
+
+def _utc(value: Any) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise must(value, "UNIX seconds (GNSS time) or null")
+    return float(value)
+
+
+def _endpoints(value: Any) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(v, str) and v for v in value):
+        raise must(value, "a list of endpoints like tcp/10.0.0.2:7447")
+    return tuple(value)
+
+
+def _pem(value: Any) -> str:
+    if not isinstance(value, str) or not value:
+        raise must(value, "a PEM file path")
+    return value
+
+
+@dataclass(frozen=True)
+class ZenohSection:
+    """How the agent's Zenoh session joins the fleet."""
+
+    mode: str = setting(default="peer", choices=("peer", "client"))
+    connect: tuple[str, ...] = setting(default=(), check=_endpoints, allowed="list of endpoints")
+    listen: tuple[str, ...] = setting(default=(), check=_endpoints, allowed="list of endpoints")
+    multicast_scouting: bool = True
+    config: str | None = setting(default=None, doc="a zenoh.json5 file")
+
+
+@dataclass(frozen=True)
+class TlsSection:
+    """Certificates (paths relative to the agent file) for TLS links."""
+
+    ca: str = setting(check=_pem, allowed="a PEM file path")
+    cert: str = setting(check=_pem, allowed="a PEM file path")
+    key: str = setting(check=_pem, allowed="a PEM file path")
+    mtls: bool = True
+
+
+@dataclass(frozen=True)
+class Deployment:
+    """The deployment keys of an agent file (the airspace sections are the scenario's)."""
+
+    run: str = setting(check=_run_id, allowed="the fleet's run id (A-Z a-z 0-9 _ -)")
+    uav: UavSpec
+    start_utc: float | None = setting(
+        default=None, check=_utc, allowed="UNIX s (GNSS time) of t = 0, or null: now", unit="s"
+    )
+    duration_s: float = setting(default=3600.0, gt=0.0, unit="s")
+    time_scale: float = setting(default=1.0, gt=0.0, doc="simulated s per wall s")
+    log_dir: str | None = setting(default=None, doc="<log_dir>/<id>.jsonl: the UAV's record")
+    zenoh: ZenohSection = ZenohSection()
+    tls: TlsSection | None = None
+
+
+_DEPLOYMENT_KEYS = (
+    "run",
+    "uav",
+    "start_utc",
+    "duration_s",
+    "time_scale",
+    "log_dir",
+    "zenoh",
+    "tls",
+)
+_TOP = sorted((*_DEPLOYMENT_KEYS, *_SCENARIO_SECTIONS))
+
+
+@dataclass(frozen=True)
+class AgentFile:
+    """A validated agent file: the one-UAV scenario, the agent process's configuration
+    and how to reach the fleet."""
+
+    scenario: Scenario
+    process: AgentProcessConfig
+    zenoh: ZenohSection
+    tls: TlsFiles | None
+
+    @property
+    def uav_id(self) -> str:
+        return self.process.agent.id
+
+    @property
+    def settings(self) -> NodeSettings:
+        return self.process.node
+
+    def scenario_dict(self) -> dict[str, Any]:
+        return scenario_to_dict(self.scenario)
 
     def zenoh_config(self) -> Any:
         return make_config(
-            mode=self.zenoh["mode"],
-            connect=self.zenoh["connect"],
-            listen=self.zenoh["listen"],
-            config_file=self.zenoh["config"],
-            multicast_scouting=self.zenoh["multicast_scouting"],
+            mode=self.zenoh.mode,
+            connect=list(self.zenoh.connect),
+            listen=list(self.zenoh.listen),
+            config_file=self.zenoh.config,
+            multicast_scouting=self.zenoh.multicast_scouting,
             tls=self.tls,
         )
 
@@ -106,13 +177,19 @@ def _fail(path: Path, field: str, message: str) -> ScenarioError:
     return ScenarioError(f"{path}: {field}: {message}")
 
 
-def _strings(path: Path, field: str, value: Any) -> list[str]:
-    if not isinstance(value, list) or not all(isinstance(v, str) and v for v in value):
-        raise _fail(path, field, f"{value!r} must be a list of endpoints like tcp/10.0.0.2:7447")
-    return list(value)
+def _tls_files(path: Path, tls: TlsSection) -> TlsFiles:
+    files = {}
+    for key in ("ca", "cert", "key"):
+        value = getattr(tls, key)
+        resolved = (path.parent / value).resolve()
+        if not resolved.is_file():
+            raise _fail(path, f"tls.{key}", f"{value!r}: no such file")
+        files[key] = str(resolved)
+    return TlsFiles(files["ca"], files["cert"], files["key"], tls.mtls)
 
 
 def load_agent_file(path: str | Path) -> AgentFile:
+    """Read and validate an agent file; ScenarioError (one line: file, field) if bad."""
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text())
@@ -126,104 +203,45 @@ def load_agent_file(path: str | Path) -> AgentFile:
         raise ScenarioError(f"{path}: the file must be a YAML mapping")
     for key in data:
         if key not in _TOP:
-            raise _fail(path, str(key), f"unknown key; allowed: {', '.join(sorted(_TOP))}")
-    for required in ("run", "uav"):
-        if required not in data:
-            raise _fail(path, required, "missing")
-
-    run = data["run"]
-    if not isinstance(run, str) or not run:
-        raise _fail(path, "run", f"{run!r} must be the fleet's run id (A-Z a-z 0-9 _ -)")
-    duration_s = data.get("duration_s", 3600.0)
-    if (
-        isinstance(duration_s, bool)
-        or not isinstance(duration_s, int | float)
-        or not (math.isfinite(duration_s) and duration_s > 0)
-    ):
-        raise _fail(path, "duration_s", f"{duration_s!r} must be a finite number > 0")
-    start_utc = data.get("start_utc")
-    if start_utc is not None and (
-        isinstance(start_utc, bool)
-        or not isinstance(start_utc, int | float)
-        or not math.isfinite(start_utc)
-    ):
-        raise _fail(path, "start_utc", f"{start_utc!r} must be UNIX seconds (GNSS time) or null")
-    time_scale = data.get("time_scale", 1.0)
-    if (
-        isinstance(time_scale, bool)
-        or not isinstance(time_scale, int | float)
-        or not (math.isfinite(time_scale) and time_scale > 0)
-    ):
-        raise _fail(path, "time_scale", f"{time_scale!r} must be a finite number > 0")
-    log_dir = data.get("log_dir")
-    if log_dir is not None and not isinstance(log_dir, str):
-        raise _fail(path, "log_dir", f"{log_dir!r} must be a folder path")
-
-    zenoh_in = data.get("zenoh") or {}
-    if not isinstance(zenoh_in, dict):
-        raise _fail(path, "zenoh", "must be a mapping")
-    for key in zenoh_in:
-        if key not in _ZENOH:
-            raise _fail(path, f"zenoh.{key}", f"unknown key; allowed: {', '.join(sorted(_ZENOH))}")
-    mode = zenoh_in.get("mode", "peer")
-    if mode not in ("peer", "client"):
-        raise _fail(path, "zenoh.mode", f"{mode!r} must be one of peer, client")
-    zenoh = {
-        "mode": mode,
-        "connect": _strings(path, "zenoh.connect", zenoh_in.get("connect", [])),
-        "listen": _strings(path, "zenoh.listen", zenoh_in.get("listen", [])),
-        "multicast_scouting": bool(zenoh_in.get("multicast_scouting", True)),
-        "config": zenoh_in.get("config"),
-    }
-
-    tls = None
-    if data.get("tls") is not None:
-        tls_in = data["tls"]
-        if not isinstance(tls_in, dict):
-            raise _fail(path, "tls", "must be a mapping with ca, cert, key")
-        for key in tls_in:
-            if key not in _TLS:
-                raise _fail(path, f"tls.{key}", f"unknown key; allowed: {', '.join(sorted(_TLS))}")
-        files = {}
-        for key in ("ca", "cert", "key"):
-            value = tls_in.get(key)
-            if not isinstance(value, str):
-                raise _fail(path, f"tls.{key}", "missing: a PEM file path")
-            resolved = (path.parent / value).resolve()
-            if not resolved.is_file():
-                raise _fail(path, f"tls.{key}", f"{value!r}: no such file")
-            files[key] = str(resolved)
-        tls = TlsFiles(files["ca"], files["cert"], files["key"], bool(tls_in.get("mtls", True)))
+            raise _fail(path, str(key), f"unknown key; allowed: {', '.join(_TOP)}")
+    if data.get("zenoh") is None:
+        data = {**data, "zenoh": {}}
+    try:
+        deployment = from_data(
+            Deployment, {k: v for k, v in data.items() if k in _DEPLOYMENT_KEYS}, source=str(path)
+        )
+    except ConfigError as exc:
+        raise ScenarioError(str(exc)) from None
+    tls = _tls_files(path, deployment.tls) if deployment.tls is not None else None
 
     scenario_data: dict[str, Any] = {
-        "name": run,
-        "duration_s": duration_s,
+        "name": deployment.run,
+        "duration_s": deployment.duration_s,
         "clock": "realtime",
         "uavs": [data["uav"]],
+        **{k: data[k] for k in _SCENARIO_SECTIONS if k in data},
     }
-    for section in _SCENARIO_SECTIONS:
-        if section in data:
-            scenario_data[section] = data[section]
     try:
         scenario = parse_scenario(scenario_data, source=str(path))
     except ScenarioError as exc:
-        raise ScenarioError(
-            str(exc).replace("uavs[0]", "uav").replace(": name:", ": run:")
-        ) from None
-    scenario_dict = scenario_to_dict(scenario)
+        raise ScenarioError(str(exc).replace("uavs[0]", "uav")) from None
     uav_id = scenario.uavs[0].id
+    log_dir = deployment.log_dir
     settings = NodeSettings(
-        run=run,
+        run=deployment.run,
         proc_id=uav_id,
         peers=(),
         step_s=scenario.step_s,
         duration_s=scenario.duration_s,
         clock="realtime",
-        time_scale=float(time_scale),
-        start_wall_epoch_s=float(start_utc) if start_utc is not None else time.time(),
+        time_scale=deployment.time_scale,
+        start_wall_epoch_s=(
+            deployment.start_utc if deployment.start_utc is not None else time.time()
+        ),
         log_dir=str((path.parent / log_dir).resolve()) if log_dir else None,
     )
-    return AgentFile(scenario_dict, uav_id, settings, zenoh, tls)
+    process = AgentProcessConfig(node=settings, agent=agent_config(scenario, uav_id))
+    return AgentFile(scenario, process, deployment.zenoh, tls)
 
 
 def main(config_path: str, *, log_level: str = "WARNING") -> int:
@@ -243,4 +261,4 @@ def main(config_path: str, *, log_level: str = "WARNING") -> int:
     except Exception as exc:  # zenoh reports bad endpoints or config files here
         print(f"{config_path}: zenoh: {exc}", file=sys.stderr)
         return 2
-    return run_agent(agent.scenario, agent.uav_id, agent.settings, zenoh_config)
+    return run_agent(agent.process, zenoh_config)

@@ -15,9 +15,10 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from traffic_gen.process import traffic_core_from_scenario
+from scenarios.assemble import agent_config, traffic_config
+from scenarios.schema import Scenario, scenario_from_dict
+from traffic_gen.process import traffic_core
 from uav_agent.core import AgentCore
-from uav_agent.process import agent_config_from_scenario
 
 
 @dataclass
@@ -31,13 +32,16 @@ class InProcessResult:
     truth: dict[str, list[tuple[float, float, float]]]  # id -> [(t_s, x_m, y_m)]
 
 
-def run_in_process(scenario: dict[str, Any]) -> InProcessResult:
-    agents = [AgentCore(agent_config_from_scenario(scenario, u["id"])) for u in scenario["uavs"]]
-    traffic = traffic_core_from_scenario(scenario) if scenario["intruders"] else None
-    step_s = float(scenario["step_s"])
-    radius_m = float(scenario["separation"]["horizontal_m"])
-    vertical_m = float(scenario["separation"]["vertical_m"] or math.inf)
-    n_steps = math.floor(float(scenario["duration_s"]) / step_s + 1e-9) + 1
+def run_in_process(scenario: Scenario | dict[str, Any]) -> InProcessResult:
+    """Fly a scenario (validated, or in its plain-dict form, which is validated here)."""
+    if not isinstance(scenario, Scenario):
+        scenario = scenario_from_dict(scenario)
+    agents = [AgentCore(agent_config(scenario, u.id)) for u in scenario.uavs]
+    traffic = traffic_core(traffic_config(scenario)) if scenario.intruders else None
+    step_s = scenario.step_s
+    radius_m = scenario.separation.horizontal_m
+    vertical_m = scenario.separation.vertical_m or math.inf
+    n_steps = math.floor(scenario.duration_s / step_s + 1e-9) + 1
     strategies: dict[str, list[str]] = {a.config.id: [] for a in agents}
     truth: dict[str, list[tuple[float, float, float]]] = {}
     min_sep = math.inf

@@ -35,9 +35,11 @@ from typing import IO, Any
 
 import zenoh
 
+from broadcaster.config import dump_json
 from broadcaster.keys import FrameMeta, RunKeys
-from broadcaster.node import TRAFFIC_ID, process_ids
+from broadcaster.node import TRAFFIC_ID
 from broadcaster.zenoh_io import make_config, zenoh_argv
+from scenarios.assemble import agent_process, process_ids, traffic_process
 from scenarios.metrics import summarise
 from scenarios.record import AdsbStats, Event, Fault, Record, TrackSample, TruthSample
 from scenarios.report import format_table, write_outputs
@@ -262,6 +264,21 @@ def _spawn(argv: list[str], log_path: Path) -> subprocess.Popen[bytes]:
         log_file.close()
 
 
+def _write_process_configs(scenario: Scenario, run_id: str, folder: Path) -> dict[str, Path]:
+    """Write each process's typed configuration to <folder>/<process id>.json."""
+    folder.mkdir(exist_ok=True)
+    files: dict[str, Path] = {}
+    for pid in process_ids(scenario):
+        config = (
+            traffic_process(scenario, run_id)
+            if pid == TRAFFIC_ID
+            else agent_process(scenario, run_id, pid)
+        )
+        files[pid] = folder / f"{pid}.json"
+        files[pid].write_text(dump_json(config))
+    return files
+
+
 def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     """Run one scenario to the end and write its outputs; see the module docstring."""
     scenario_dict = scenario_to_dict(scenario)
@@ -274,7 +291,8 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     run_id = options.run_id or f"{scenario.name}-{uuid.uuid4().hex[:8]}"
     keys = RunKeys(run_id)
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
-    procs_ids = process_ids(scenario_dict)
+    procs_ids = process_ids(scenario)
+    config_files = _write_process_configs(scenario, run_id, out_dir / "config")
     inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = (
         queue.SimpleQueue()
     )
@@ -328,17 +346,7 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
                     options.on_ready(run_id, endpoint)
                 for pid in procs_ids:
                     module = "traffic_gen" if pid == TRAFFIC_ID else "uav_agent"
-                    argv = [
-                        sys.executable,
-                        "-m",
-                        module,
-                        "--run",
-                        run_id,
-                        "--scenario-json",
-                        str(scenario_json),
-                    ]
-                    if module == "uav_agent":
-                        argv += ["--id", pid]
+                    argv = [sys.executable, "-m", module, "--config-json", str(config_files[pid])]
                     argv += child_zenoh + options.extra_args.get(pid, [])
                     procs[pid] = _spawn(argv, out_dir / "logs" / f"{pid}.log")
                 started = _start(

@@ -3,42 +3,61 @@
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from broadcaster.channel import ChannelModel
+from broadcaster.config import ConfigError, load_json
 from broadcaster.geo import GeoOrigin
 from broadcaster.keys import FrameMeta
-from broadcaster.node import TRAFFIC_ID, Node, TickOutput, lockstep_settings
+from broadcaster.node import TRAFFIC_ID, Node, NodeSettings, TickOutput
 from broadcaster.zenoh_io import add_zenoh_args, config_from_args
 from traffic_gen.core import TrafficCore
-from traffic_gen.script import script_from_dict
+from traffic_gen.script import IntruderScript
 
-__all__ = ["PROCESS_ID", "TrafficParticipant", "main", "traffic_core_from_scenario"]
+__all__ = [
+    "PROCESS_ID",
+    "TrafficConfig",
+    "TrafficParticipant",
+    "TrafficProcessConfig",
+    "build_parser",
+    "main",
+    "traffic_core",
+]
 
 PROCESS_ID = TRAFFIC_ID
 
 
-def traffic_core_from_scenario(scenario: dict[str, Any]) -> TrafficCore:
-    origin = scenario["origin"]
-    adsb = scenario["adsb"]
+@dataclass(frozen=True)
+class TrafficConfig:
+    """The traffic generator's core: every scripted intruder and the shared settings."""
+
+    intruders: tuple[IntruderScript, ...]
+    origin: GeoOrigin
+    step_s: float
+    channel: ChannelModel
+    seed: int
+
+
+@dataclass(frozen=True)
+class TrafficProcessConfig:
+    """Everything the traffic process is handed (the JSON file of ``--config-json``)."""
+
+    node: NodeSettings
+    traffic: TrafficConfig
+
+
+def traffic_core(config: TrafficConfig) -> TrafficCore:
+    """The pure TrafficCore of a traffic configuration."""
     return TrafficCore(
-        [script_from_dict(d) for d in scenario.get("intruders", [])],
-        origin=GeoOrigin(
-            float(origin["lat_deg"]), float(origin["lon_deg"]), float(origin["alt_m"])
-        ),
-        step_s=float(scenario["step_s"]),
-        channel=ChannelModel(
-            loss=float(adsb["loss"]),
-            latency_s=float(adsb["latency_s"]),
-            latency_jitter_s=float(adsb["latency_jitter_s"]),
-            position_noise_m=float(adsb["position_noise_m"]),
-            seed=int(scenario["seed"]),
-        ),
-        seed=int(scenario["seed"]),
+        list(config.intruders),
+        origin=config.origin,
+        step_s=config.step_s,
+        channel=config.channel,
+        seed=config.seed,
     )
 
 
@@ -71,9 +90,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m traffic_gen",
         description="Fly a scenario's scripted intruders, broadcasting ADS-B; they never avoid.",
     )
-    parser.add_argument("--run", required=True, help="run id: the Zenoh key prefix of this run")
     parser.add_argument(
-        "--scenario-json", required=True, type=Path, help="the resolved scenario as JSON"
+        "--config-json",
+        required=True,
+        type=Path,
+        help="this process's configuration as JSON (written by `uavsim run`)",
     )
     parser.add_argument("--log-level", default="WARNING")
     add_zenoh_args(parser)
@@ -87,10 +108,9 @@ def main(argv: list[str] | None = None) -> int:
         format="%(asctime)s traffic %(name)s %(levelname)s %(message)s",
     )
     try:
-        scenario = json.loads(args.scenario_json.read_text())
-        settings = lockstep_settings(scenario, args.run, PROCESS_ID)
-        core = traffic_core_from_scenario(scenario)
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        print(f"traffic_gen: --scenario-json: {args.scenario_json}: {exc}", file=sys.stderr)
+        config = load_json(TrafficProcessConfig, args.config_json)
+    except ConfigError as exc:
+        print(f"traffic_gen: --config-json: {exc}", file=sys.stderr)
         return 2
-    return Node(settings, config_from_args(args)).run(TrafficParticipant(core))
+    core = traffic_core(config.traffic)
+    return Node(config.node, config_from_args(args)).run(TrafficParticipant(core))

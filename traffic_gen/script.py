@@ -19,9 +19,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
-__all__ = ["IntruderScript", "IntruderState", "script_from_dict"]
+__all__ = ["IntruderScript", "IntruderState"]
 
 _DEFAULT_WAYPOINT_TURN_DPS = 3.0
 _WAYPOINT_CAPTURE_M = 50.0
@@ -29,6 +28,9 @@ _WAYPOINT_CAPTURE_M = 50.0
 
 @dataclass(frozen=True)
 class IntruderScript:
+    """One intruder's script (see the module docstring); read and written by
+    broadcaster.config as part of the traffic process's configuration."""
+
     id: str
     icao: int
     callsign: str
@@ -39,23 +41,6 @@ class IntruderScript:
     turn_rate_dps: float = 0.0
     waypoints_m: tuple[tuple[float, float], ...] = ()
     speed_changes: tuple[tuple[float, float], ...] = ()  # (t_s, speed_mps), sorted by time
-
-
-def script_from_dict(d: dict[str, Any]) -> IntruderScript:
-    return IntruderScript(
-        id=str(d["id"]),
-        icao=int(d["icao"], 16),
-        callsign=str(d["callsign"]),
-        start_m=(float(d["start_m"][0]), float(d["start_m"][1])),
-        alt_m=float(d["alt_m"]),
-        heading_deg=float(d["heading_deg"]),
-        speed_mps=float(d["speed_mps"]),
-        turn_rate_dps=float(d.get("turn_rate_dps", 0.0)),
-        waypoints_m=tuple((float(w[0]), float(w[1])) for w in d.get("waypoints_m", ())),
-        speed_changes=tuple(
-            sorted((float(c["t_s"]), float(c["speed_mps"])) for c in d.get("speed_changes", ()))
-        ),
-    )
 
 
 @dataclass

@@ -150,8 +150,7 @@ def _agent_pids(out: Path, agent_id: str) -> list[int]:
             argv = (entry / "cmdline").read_bytes().split(b"\0")
         except OSError:
             continue
-        mine = str(out / "scenario.json").encode() in argv and b"--id" in argv
-        if mine and argv[argv.index(b"--id") + 1] == agent_id.encode():
+        if str(out / "config" / f"{agent_id}.json").encode() in argv:
             pids.append(int(entry.name))
     return pids
 

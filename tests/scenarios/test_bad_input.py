@@ -3,7 +3,7 @@
 tests/scenarios/test_schema.py checks every kind of schema error at the
 `parse_scenario` level; here the user's view: `python -m scenarios.cli
 validate FILE` and `run FILE` on bad files, and the agent process on a bad
-`--scenario-json` or an unknown `--id`. Each must exit 2 with exactly one
+`--config-json` (its typed configuration, as `uavsim run` writes it). Each must exit 2 with exactly one
 line on stderr that names the file and the field (and what is allowed), with
 no traceback, and `run` must not start anything or write its output folder.
 """
@@ -173,31 +173,34 @@ def test_the_good_file_passes_so_each_case_changes_one_thing(tmp_path):
 # ----------------------------------------------------------------------------- the agent process
 
 
-def agent(scenario_json: Path, uav_id: str = "a") -> subprocess.CompletedProcess[str]:
-    return cli(
-        "-m",
-        "uav_agent",
-        "--run",
-        "badinput",
-        "--id",
-        uav_id,
-        "--scenario-json",
-        str(scenario_json),
-    )
+def agent(config_json: Path) -> subprocess.CompletedProcess[str]:
+    return cli("-m", "uav_agent", "--config-json", str(config_json))
 
 
 @pytest.fixture
 def resolved_json(tmp_path) -> Path:
-    """A valid resolved scenario, as `uavsim run` writes it for its agents."""
-    from scenarios.schema import parse_scenario, scenario_to_dict
+    """A valid agent process configuration (UAV a), as `uavsim run` writes it."""
+    from broadcaster.config import dump_json
+    from scenarios.assemble import agent_process
+    from scenarios.schema import parse_scenario
 
-    path = tmp_path / "scenario.json"
-    path.write_text(json.dumps(scenario_to_dict(parse_scenario(BASE, source="base"))))
+    path = tmp_path / "a.json"
+    scenario = parse_scenario(BASE, source="base")
+    path.write_text(dump_json(agent_process(scenario, "badinput", "a")))
     return path
 
 
-def test_agent_with_unknown_id_is_exit_2_with_one_line(resolved_json):
-    line = assert_one_line_error(agent(resolved_json, "nobody"), "'nobody'")
+def test_unknown_uav_id_is_an_error_naming_the_known_ids():
+    # The runner builds each agent's configuration by id; an id that is not a UAV
+    # of the scenario is a one-line error naming the ids that exist.
+    from scenarios.assemble import agent_config
+    from scenarios.schema import ScenarioError, parse_scenario
+
+    with pytest.raises(ScenarioError) as err:
+        agent_config(parse_scenario(BASE, source="base"), "nobody")
+    line = str(err.value)
+    assert "\n" not in line
+    assert "'nobody'" in line
     assert "a, b" in line  # the ids that exist
 
 
@@ -209,30 +212,47 @@ def test_agent_with_unknown_id_is_exit_2_with_one_line(resolved_json):
         ("binary", "\udcff"),
     ],
 )
-def test_agent_with_unreadable_scenario_json_is_exit_2_with_one_line(tmp_path, kind, content):
-    path = tmp_path / "scenario.json"
+def test_agent_with_unreadable_config_json_is_exit_2_with_one_line(tmp_path, kind, content):
+    path = tmp_path / "a.json"
     if content == "\udcff":
         path.write_bytes(b"\xff\xfe\x00junk")
     else:
         path.write_text(content)
-    assert_one_line_error(agent(path), str(path), "--scenario-json")
+    assert_one_line_error(agent(path), str(path), "--config-json")
 
 
-def test_agent_with_missing_scenario_json_is_exit_2_with_one_line(tmp_path):
+def test_agent_with_missing_config_json_is_exit_2_with_one_line(tmp_path):
     path = tmp_path / "missing.json"
     assert_one_line_error(agent(path), str(path))
 
 
 def test_agent_with_a_uav_missing_a_field_is_exit_2_with_one_line(tmp_path, resolved_json):
     data = json.loads(resolved_json.read_text())
-    del data["uavs"][0]["goal_m"]
+    del data["agent"]["goal_m"]
     path = tmp_path / "broken.json"
     path.write_text(json.dumps(data))
-    assert_one_line_error(agent(path), "goal_m")
+    line = assert_one_line_error(agent(path), str(path), "agent.goal_m")
+    assert "required" in line
+
+
+def test_agent_with_a_wrong_type_field_is_exit_2_naming_the_field(tmp_path, resolved_json):
+    data = json.loads(resolved_json.read_text())
+    data["agent"]["guidance"]["k1"] = "fast"
+    path = tmp_path / "broken.json"
+    path.write_text(json.dumps(data))
+    assert_one_line_error(agent(path), str(path), "agent.guidance.k1", "must be a number")
 
 
 @pytest.mark.parametrize("content", ["{}", "[1, 2]", '{"uavs": [], "name": "x"}'])
-def test_agent_with_json_that_is_not_a_scenario_is_exit_2_with_one_line(tmp_path, content):
-    path = tmp_path / "scenario.json"
+def test_agent_with_json_that_is_not_a_config_is_exit_2_with_one_line(tmp_path, content):
+    path = tmp_path / "a.json"
     path.write_text(content)
     assert_one_line_error(agent(path), str(path))
+
+
+def test_traffic_with_a_bad_config_json_is_exit_2_with_one_line(tmp_path):
+    path = tmp_path / "traffic.json"
+    path.write_text('{"node": {}, "traffic": {}}')
+    assert_one_line_error(
+        cli("-m", "traffic_gen", "--config-json", str(path)), str(path), "node.run"
+    )

@@ -431,14 +431,14 @@ def test_a_legitimately_manoeuvring_aircraft_is_tracked_and_avoided():
 
 def _library_run(name: str, duration_s: float) -> list[AgentCore]:
     """A library scenario flown in one process: its UAV cores and its intruders."""
-    from scenarios.schema import LIBRARY_DIR, load_scenario, scenario_to_dict
-    from traffic_gen.process import traffic_core_from_scenario
-    from uav_agent.process import agent_config_from_scenario
+    from scenarios.assemble import agent_config, traffic_config
+    from scenarios.schema import LIBRARY_DIR, load_scenario
+    from traffic_gen.process import traffic_core
 
-    scenario = scenario_to_dict(load_scenario(LIBRARY_DIR / f"{name}.yaml"))
-    cores = [AgentCore(agent_config_from_scenario(scenario, u["id"])) for u in scenario["uavs"]]
-    traffic = traffic_core_from_scenario(scenario)
-    step_s = float(scenario["step_s"])
+    scenario = load_scenario(LIBRARY_DIR / f"{name}.yaml")
+    cores = [AgentCore(agent_config(scenario, u.id)) for u in scenario.uavs]
+    traffic = traffic_core(traffic_config(scenario))
+    step_s = scenario.step_s
     for k in range(round(duration_s / step_s) + 1):
         t = k * step_s
         outputs = [c.step(t) for c in cores]

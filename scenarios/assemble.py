@@ -1,0 +1,165 @@
+"""Every process's typed configuration, built from a validated `Scenario` in one place.
+
+The runner (`uavsim run`), the in-process driver (`scenarios.inprocess`) and a
+deployed agent (`scenarios.deploy`) all build the cores' configurations here,
+so a scenario field reaches a core by exactly one route. The process shells
+(`python -m uav_agent`, `python -m traffic_gen`) receive what is built here as
+one JSON file each, written by `broadcaster.config.to_data` and read back by
+`broadcaster.config.from_data`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from broadcaster.channel import ChannelModel
+from broadcaster.geo import GeoOrigin
+from broadcaster.node import TRAFFIC_ID, NodeSettings
+from scenarios.schema import IntruderSpec, Scenario, ScenarioError, UavSpec
+from traffic_gen.process import TrafficConfig, TrafficProcessConfig
+from traffic_gen.script import IntruderScript
+from uav_agent.core import AgentConfig
+from uav_agent.guidance import GuidanceConfig
+from uav_agent.kinematics import Limits
+from uav_agent.process import AgentProcessConfig
+
+__all__ = [
+    "agent_config",
+    "agent_process",
+    "intruder_script",
+    "node_settings",
+    "process_ids",
+    "traffic_config",
+    "traffic_process",
+]
+
+
+def process_ids(scenario: Scenario) -> tuple[str, ...]:
+    """The ids of every lockstep process: one per UAV, named by its id, then
+    `traffic` (broadcaster.node.TRAFFIC_ID) if the scenario has intruders."""
+    ids = tuple(u.id for u in scenario.uavs)
+    return (*ids, TRAFFIC_ID) if scenario.intruders else ids
+
+
+def node_settings(scenario: Scenario, run: str, proc_id: str) -> NodeSettings:
+    """The lockstep NodeSettings of process `proc_id` of a run of `scenario`."""
+    return NodeSettings(
+        run=run,
+        proc_id=proc_id,
+        peers=tuple(sorted(set(process_ids(scenario)) - {proc_id})),
+        step_s=scenario.step_s,
+        duration_s=scenario.duration_s,
+        clock=scenario.clock,
+        time_scale=scenario.time_scale,
+    )
+
+
+def _origin(scenario: Scenario) -> GeoOrigin:
+    o = scenario.origin
+    return GeoOrigin(o.lat_deg, o.lon_deg, o.alt_m)
+
+
+def _channel(scenario: Scenario) -> ChannelModel:
+    a = scenario.adsb
+    return ChannelModel(
+        loss=a.loss,
+        latency_s=a.latency_s,
+        latency_jitter_s=a.latency_jitter_s,
+        position_noise_m=a.position_noise_m,
+        seed=scenario.seed,
+    )
+
+
+def _uav(scenario: Scenario, uav_id: str) -> UavSpec:
+    for u in scenario.uavs:
+        if u.id == uav_id:
+            return u
+    known = ", ".join(u.id for u in scenario.uavs)
+    raise ScenarioError(
+        f"{scenario.source}: id: {uav_id!r} is not a UAV of scenario {scenario.name!r} ({known})"
+    )
+
+
+def agent_config(scenario: Scenario, uav_id: str) -> AgentConfig:
+    """The AgentConfig of UAV `uav_id`; ScenarioError naming the known ids if there is none."""
+    uav = _uav(scenario, uav_id)
+    sep, det, res = scenario.separation, scenario.detection, scenario.resolution
+    perf, trk = scenario.performance, scenario.tracker
+    dv_max = res.dv_max_mps
+    return AgentConfig(
+        id=uav.id,
+        icao=uav.icao_int,
+        callsign=uav.callsign,
+        start_m=uav.start_m,
+        alt_m=uav.alt_m,
+        heading_rad=math.radians(uav.heading_deg),
+        speed_mps=uav.speed_mps,
+        goal_m=uav.goal_m,
+        origin=_origin(scenario),
+        step_s=scenario.step_s,
+        guidance=GuidanceConfig(
+            radius_m=sep.horizontal_m,
+            vertical_m=sep.vertical_m,
+            lookahead_s=det.lookahead_s,
+            dv_max_mps=dv_max,
+            dheading_max_rad=math.radians(res.dheading_max_deg),
+            k1=res.k1,
+            k2=res.k2,
+            cost=res.cost,
+            margin=res.margin,
+            priority=res.priority,
+            hold_s=res.hold_s,
+        ),
+        limits=Limits(
+            turn_rate_max_radps=math.radians(perf.turn_rate_max_dps),
+            accel_mps2=perf.accel_mps2,
+            speed_min_mps=max(0.0, uav.speed_mps - dv_max),
+            speed_max_mps=uav.speed_mps + dv_max,
+        ),
+        channel=_channel(scenario),
+        seed=scenario.seed,
+        filter_name=trk.filter,
+        track_timeout_s=trk.track_timeout_s,
+        surveillance_range_m=scenario.adsb.surveillance_range_m,
+    )
+
+
+def agent_process(scenario: Scenario, run: str, uav_id: str) -> AgentProcessConfig:
+    """What `python -m uav_agent` of UAV `uav_id` is handed in a run `run`."""
+    return AgentProcessConfig(
+        node=node_settings(scenario, run, uav_id), agent=agent_config(scenario, uav_id)
+    )
+
+
+def intruder_script(spec: IntruderSpec) -> IntruderScript:
+    """The traffic generator's script of one scenario intruder."""
+    return IntruderScript(
+        id=spec.id,
+        icao=spec.icao_int,
+        callsign=spec.callsign,
+        start_m=spec.start_m,
+        alt_m=spec.alt_m,
+        heading_deg=spec.heading_deg,
+        speed_mps=spec.speed_mps,
+        turn_rate_dps=spec.turn_rate_dps,
+        waypoints_m=spec.waypoints_m,
+        speed_changes=tuple(sorted((c.t_s, c.speed_mps) for c in spec.speed_changes)),
+    )
+
+
+def traffic_config(scenario: Scenario) -> TrafficConfig:
+    """The traffic generator's configuration: every intruder of the scenario."""
+    return TrafficConfig(
+        intruders=tuple(intruder_script(i) for i in scenario.intruders),
+        origin=_origin(scenario),
+        step_s=scenario.step_s,
+        channel=_channel(scenario),
+        seed=scenario.seed,
+    )
+
+
+def traffic_process(scenario: Scenario, run: str) -> TrafficProcessConfig:
+    """What `python -m traffic_gen` is handed in a run `run`."""
+    return TrafficProcessConfig(
+        node=node_settings(scenario, run, TRAFFIC_ID), traffic=traffic_config(scenario)
+    )
