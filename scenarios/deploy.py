@@ -117,7 +117,7 @@ class Deployment:
     """The deployment keys of an agent file (the airspace sections are the scenario's)."""
 
     run: str = setting(check=_run_id, allowed="the fleet's run id (A-Z a-z 0-9 _ -)")
-    uav: UavSpec
+    uav: UavSpec = setting()  # noqa: RUF009 (a field specifier, no default)
     start_utc: float | None = setting(
         default=None, check=_utc, allowed="UNIX s (GNSS time) of t = 0, or null: now", unit="s"
     )

@@ -291,7 +291,7 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     run_id = options.run_id or f"{scenario.name}-{uuid.uuid4().hex[:8]}"
     keys = RunKeys(run_id)
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
-    procs_ids = process_ids(scenario)
+    procs_ids = list(process_ids(scenario))
     config_files = _write_process_configs(scenario, run_id, out_dir / "config")
     inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = (
         queue.SimpleQueue()

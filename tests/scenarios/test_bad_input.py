@@ -3,9 +3,10 @@
 tests/scenarios/test_schema.py checks every kind of schema error at the
 `parse_scenario` level; here the user's view: `python -m scenarios.cli
 validate FILE` and `run FILE` on bad files, and the agent process on a bad
-`--config-json` (its typed configuration, as `uavsim run` writes it). Each must exit 2 with exactly one
-line on stderr that names the file and the field (and what is allowed), with
-no traceback, and `run` must not start anything or write its output folder.
+`--config-json` (its typed configuration, as `uavsim run` writes it). Each
+must exit 2 with exactly one line on stderr that names the file and the
+field (and what is allowed), with no traceback, and `run` must not start
+anything or write its output folder.
 """
 
 from __future__ import annotations
