@@ -414,14 +414,15 @@ def field_docs(cls: type[Any], prefix: str = "") -> list[str]:
             what = _bounds_text(m, _type_text(tp))
         else:
             what = _type_text(tp)
-        if f.default is not dataclasses.MISSING:
-            dflt = f" [{show(to_data(f.default))}]"
-        elif m.absent is not _UNSET:
-            dflt = " [derived]" if m.absent in ("", None) else f" [{show(m.absent)}]"
-        elif f.default_factory is not dataclasses.MISSING:
-            dflt = " [defaults]"
-        else:
+        given = f.default if f.default is not dataclasses.MISSING else m.absent
+        if given is _UNSET and f.default_factory is dataclasses.MISSING:
             dflt = " (required)"
+        elif given is _UNSET or dataclasses.is_dataclass(given):
+            dflt = ""  # a section: its fields' defaults follow
+        elif given == "" and m.check is not None:
+            dflt = " [derived]"
+        else:
+            dflt = f" [{show(to_data(given))}]"
         unit = f" ({m.unit})" if m.unit else ""
         doc = f" {m.doc}" if m.doc else ""
         lines.append(f"{name}: {what}{dflt}{unit}{doc}")

@@ -2,6 +2,7 @@
 
 uavsim run SCENARIO.yaml     run a scenario: processes, clock, record, score, plots
 uavsim validate SCENARIO     check a scenario file without running it
+uavsim validate --fields     every field of the scenario format, from the schema
 uavsim list                  the scenario library
 uavsim agent ...             one UAV agent process (what `run` starts)
 uavsim traffic ...           the traffic generator process (what `run` starts)
@@ -80,8 +81,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
-    from scenarios.schema import validate_main
+    from scenarios.schema import scenario_field_docs, validate_main
 
+    if args.fields:
+        print("\n".join(scenario_field_docs()))
+        if not args.scenarios:
+            return 0
+    if not args.scenarios:
+        print(
+            "uavsim validate: give scenario files or library names (or --fields)", file=sys.stderr
+        )
+        return 2
     return max(validate_main(p) for p in args.scenarios)
 
 
@@ -183,7 +193,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_cmd_run)
 
     validate = sub.add_parser("validate", help="check scenario files without running them")
-    validate.add_argument("scenarios", nargs="+", help="scenario YAML files or library names")
+    validate.add_argument("scenarios", nargs="*", help="scenario YAML files or library names")
+    validate.add_argument(
+        "--fields",
+        action="store_true",
+        help="list every field of the scenario format (type, bounds, default, unit)",
+    )
     validate.set_defaults(func=_cmd_validate)
 
     lst = sub.add_parser("list", help="list the scenario library")

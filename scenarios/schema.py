@@ -8,7 +8,11 @@ whose message is one line naming the file, the field path and what is allowed::
     scenarios/x.yaml: uavs[2].speed_mps: -5 must be a finite number > 0
     x.yaml: separation.horizontal_mm: unknown key; allowed: horizontal_m, vertical_m
 
-Format (defaults in brackets; SI units, the unit is in every name)::
+The dataclasses below are the single source of the format: their fields'
+types and metadata (``broadcaster.config.setting``) drive the one strict
+reader and the one writer (``scenario_to_dict``), and ``uavsim validate
+--fields`` lists them. In summary (defaults in brackets; SI units, the unit is
+in every name)::
 
     name: str [A-Za-z0-9_-]+                          (required)
     description: str                                  [""]
@@ -115,6 +119,7 @@ __all__ = [
     "library_scenarios",
     "load_scenario",
     "parse_scenario",
+    "scenario_field_docs",
     "scenario_from_dict",
     "scenario_to_dict",
     "validate_main",

@@ -6,6 +6,7 @@ import copy
 import hashlib
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -486,3 +487,21 @@ def test_parse_does_not_modify_its_input():
     before = copy.deepcopy(d)
     parse_scenario(d, source="x")
     assert d == before
+
+
+def test_the_format_docstring_lists_every_field_of_the_schema():
+    # The dataclasses are the single source; the hand-written format summary in
+    # the module docstring must not fall behind them.
+    doc = schema.__doc__ or ""
+    for line in schema.scenario_field_docs():
+        path = line.split(":")[0]
+        leaf = path.rsplit(".", 1)[-1].removesuffix("[]")
+        assert re.search(rf"\b{re.escape(leaf)}\b", doc), f"{path} is not in the format docstring"
+
+
+def test_scenario_to_dict_is_the_generic_writer():
+    from broadcaster.config import to_data
+
+    s = schema.load_scenario(schema.LIBRARY_DIR / "paper_speed.yaml")
+    assert schema.scenario_to_dict(s, include_source=False) == to_data(s)
+    assert schema.scenario_from_dict(schema.scenario_to_dict(s)) == s
