@@ -66,7 +66,7 @@ class ConfigError(ValueError):
     ``<source>: <field path>: <what is wrong and what is allowed>``."""
 
 
-class FieldError(Exception):
+class FieldError(ValueError):
     """Raised by a custom check or ``config_finish``: ``message`` about the value at
     ``at`` (a path relative to the field or object being checked, e.g. ``"[2]"``
     or ``"goal_m"``)."""
