@@ -68,8 +68,6 @@ __all__ = [
     "NodeSettings",
     "Participant",
     "TickOutput",
-    "lockstep_settings",
-    "process_ids",
 ]
 
 log = logging.getLogger(__name__)
@@ -489,40 +487,3 @@ def _percentiles_ms(samples_s: list[float]) -> dict[str, float | int | None]:
         return round(1000.0 * ordered[min(len(ordered) - 1, int(q * len(ordered)))], 3)
 
     return {"count": len(ordered), "p50": at(0.50), "p99": at(0.99), "max": at(1.0)}
-
-
-def lockstep_settings(scenario: Any, run: str, proc_id: str) -> NodeSettings:
-    """The NodeSettings of process `proc_id` in a runner-resolved scenario (plain dict).
-
-    Raises ValueError naming the missing or malformed field, so that a process
-    handed a file that is not a resolved scenario exits 2 with one line.
-    """
-    if not isinstance(scenario, dict):
-        raise ValueError(f"not a resolved scenario: a {type(scenario).__name__}, not a mapping")
-    try:
-        settings = NodeSettings(
-            run=run,
-            proc_id=proc_id,
-            peers=tuple(sorted(set(process_ids(scenario)) - {proc_id})),
-            step_s=float(scenario["step_s"]),
-            duration_s=float(scenario["duration_s"]),
-            clock=str(scenario["clock"]),
-            time_scale=float(scenario["time_scale"]),
-        )
-    except KeyError as exc:
-        raise ValueError(f"not a resolved scenario: no field {exc}") from None
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"not a resolved scenario: {exc}") from None
-    return settings
-
-
-def process_ids(scenario: dict[str, Any]) -> list[str]:
-    """The ids of every lockstep process of a scenario (plain-dict form).
-
-    One process per UAV, named by the UAV's id, and one traffic generator,
-    `traffic`, if the scenario has intruders.
-    """
-    ids = [str(u["id"]) for u in scenario["uavs"]]
-    if scenario.get("intruders"):
-        ids.append(TRAFFIC_ID)
-    return ids
