@@ -8,14 +8,14 @@ and an update per track. Three ways, the same measurements, in the same run:
 
 * filterpy: one ``uav_agent.tracking.Track`` (filterpy ``UnscentedKalmanFilter``) per
   track, ``track.update_position(...)`` per measurement (the reference);
-* batched tracker: ``Tracker("ukf-batched")``, ``update_position(icao, ...)`` per
+* batched tracker: ``make_tracker("ukf-batched")``, ``update_position(icao, ...)`` per
   measurement, then ``flush()`` (what an agent does in a tick);
 * batched core: ``BatchedUkf.step`` on the tick's arrays (the numpy floor).
 
 Each figure is the best of ``--repeat`` runs, the three taking turns so that a change
 in machine load hits all of them; BLAS is held to one thread. The final states of the
 three are compared (they must agree to ``np.allclose``). Then the import time and RSS
-growth of ``import uav_agent.batched_ukf`` vs ``import filterpy.kalman``, each in fresh
+growth of ``import uav_agent.tracking.batched`` vs ``import filterpy.kalman``, each in fresh
 subprocesses after ``import numpy`` (median of ``--repeat``).
 
 Exit status 1 if the batched tracker is not at least 10 times cheaper per track than
@@ -42,9 +42,8 @@ from pathlib import Path
 
 import numpy as np  # after the BLAS thread settings above: read when numpy loads
 
-from uav_agent.batched_ukf import BatchedTracker, BatchedUkf
 from uav_agent.motion import CT_POSITION_INDEX, CT_VELOCITY_INDEX, ct_transition
-from uav_agent.tracking import Kind, Track, TrackingConfig
+from uav_agent.tracking import BatchedUkf, FilterName, Kind, Track, TrackingConfig, make_tracker
 
 TICK_S = 0.5
 TARGET_RATIO_AT_50 = 10.0
@@ -127,7 +126,7 @@ def filterpy_runner(sc: Scenario) -> tuple[Callable[[], None], Callable[[], np.n
 
 
 def batched_tracker_runner(sc: Scenario) -> tuple[Callable[[], None], Callable[[], np.ndarray]]:
-    tracker = BatchedTracker()
+    tracker = make_tracker(FilterName.UKF_BATCHED)
     icaos = list(range(0x100000, 0x100000 + sc.n))
     for i, icao in enumerate(icaos):
         tracker.update_position(icao, float(sc.first_t_s[i]), sc.first_p_m[i])
@@ -147,7 +146,9 @@ def batched_tracker_runner(sc: Scenario) -> tuple[Callable[[], None], Callable[[
 def batched_core_runner(sc: Scenario) -> tuple[Callable[[], None], Callable[[], np.ndarray]]:
     cfg = TrackingConfig()
     bank = BatchedUkf(cfg, capacity=sc.n)
-    tracker = BatchedTracker(config=cfg)  # only to build the first states like Track does
+    tracker = make_tracker(
+        FilterName.UKF_BATCHED, config=cfg
+    )  # only to build the first states like Track does
     slots = []
     for i in range(sc.n):
         tracker.update_position(i, float(sc.first_t_s[i]), sc.first_p_m[i])
@@ -279,7 +280,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print()
     print(f"Largest |x batched - x filterpy| over the final states: {max_diff:.3g}")
     print()
-    imports = time_imports(["uav_agent.batched_ukf", "filterpy.kalman"], args.repeat)
+    imports = time_imports(["uav_agent.tracking.batched", "filterpy.kalman"], args.repeat)
     print("| import (after numpy)    | time ms | RSS growth MB | heavy modules loaded |")
     print("|-------------------------|--------:|--------------:|----------------------|")
     for module, (t, rss, heavy) in imports.items():

@@ -35,7 +35,7 @@ from broadcaster.tiles import WIDE, tile_of, tiles_within
 from uav_agent.guidance import Guidance, GuidanceConfig, Intruder
 from uav_agent.kinematics import Limits, UavState, heading_of, step_toward
 from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
-from uav_agent.tracking import Tracker
+from uav_agent.tracking import make_tracker
 
 __all__ = ["AgentConfig", "AgentCore", "OutFrame", "StepOutput"]
 
@@ -109,9 +109,7 @@ class AgentCore:
             track_rad=config.heading_rad,
         )
         self.receiver = Receiver(config.origin, own_icao=config.icao)
-        self.tracker = Tracker(
-            filter_name=config.filter_name, track_timeout_s=config.track_timeout_s, owner=config.id
-        )
+        self.tracker = make_tracker(config.filter_name, config.track_timeout_s, owner=config.id)
         self.guidance = Guidance(config.guidance, cruise_speed_mps=config.speed_mps)
         self.schedule = SquitterSchedule(config.icao, seed=config.seed)
         self.arrived = False

@@ -11,7 +11,7 @@ from broadcaster.frames import TransmittedState, encode_frame
 from broadcaster.geo import GeoOrigin
 from broadcaster.schedule import SquitterSchedule
 from uav_agent.reception import PositionReport, Receiver, VelocityReport
-from uav_agent.tracking import Tracker
+from uav_agent.tracking import make_tracker
 
 ORIGIN = GeoOrigin(47.0, 8.0, 400.0)
 
@@ -21,7 +21,7 @@ def test_straight_flight_through_adsb_is_tracked_within_15_m_rms(filter_name):
     icao = 0x3C6586
     schedule = SquitterSchedule(icao, seed=5)
     rx = Receiver(ORIGIN, own_icao=0x111111)
-    tracker = Tracker(filter_name=filter_name)
+    tracker = make_tracker(filter_name=filter_name)
     v = np.array([120.0, -60.0, 2.0])  # east, north, up m/s
     p0 = np.array([-20_000.0, 15_000.0, 1500.0])
     errors = []

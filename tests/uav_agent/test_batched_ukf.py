@@ -1,4 +1,4 @@
-"""uav_agent.batched_ukf against filterpy (the reference), on the same seeded inputs.
+"""uav_agent.tracking.batched against filterpy (the reference), on the same seeded inputs.
 
 Criterion: ``np.allclose`` on x and P after every step, plus a scale-relative bound of
 1e-9 (on this machine the two paths agree to the last bit; the bound leaves room for
@@ -16,16 +16,6 @@ import numpy as np
 import pytest
 from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-from uav_agent.batched_ukf import (
-    WC,
-    WM,
-    BatchedTracker,
-    BatchedUkf,
-    chi2_3dof_quantile,
-    ct_process_noise_per_track,
-    ct_transition_per_track,
-    sigma_points,
-)
 from uav_agent.motion import CT_POSITION_INDEX, CT_VELOCITY_INDEX, ct_transition
 from uav_agent.tracking import (
     BATCHED_FILTER_NAME,
@@ -33,9 +23,22 @@ from uav_agent.tracking import (
     Outcome,
     Tracker,
     TrackingConfig,
-    _ct_position_hx,
-    _ct_process_noise,
-    _ct_velocity_hx,
+    make_tracker,
+)
+from uav_agent.tracking.batched import (
+    WC,
+    WM,
+    BatchedUkf,
+    chi2_3dof_quantile,
+    ct_process_noise_per_track,
+    ct_transition_per_track,
+    sigma_points,
+)
+from uav_agent.tracking.per_track import (
+    TrackBank,
+    ct_position_hx,
+    ct_process_noise_of,
+    ct_velocity_hx,
 )
 
 POS, VEL = list(CT_POSITION_INDEX), list(CT_VELOCITY_INDEX)
@@ -77,7 +80,7 @@ def test_weights_sigma_points_transition_and_noise_are_filterpy_and_motion() -> 
         reference = np.array([ct_transition(s, float(dt[i])) for s in sigmas[i]])
         assert_same(moved[i], reference, "CT transition")
         assert_same(stacked[i], ct_transition(sigmas[i], float(dt[i])), "CT transition, stack")
-        assert_same(Q[i], _ct_process_noise(cfg, float(dt[i])), "Q")
+        assert_same(Q[i], ct_process_noise_of(cfg, float(dt[i])), "Q")
 
 
 @pytest.mark.parametrize("p", [1e-6, 0.01, 0.5, 0.9, 0.99, 0.999, 0.9999, 1.0 - 1e-9])
@@ -96,7 +99,7 @@ def test_default_gate_threshold_is_the_reference_threshold_exactly() -> None:
 def _filterpy_ukf(x: np.ndarray, P: np.ndarray) -> UnscentedKalmanFilter:
     points = MerweScaledSigmaPoints(n=7, alpha=1e-3, beta=2.0, kappa=0.0)
     ukf = UnscentedKalmanFilter(
-        dim_x=7, dim_z=3, dt=1.0, hx=_ct_position_hx, fx=ct_transition, points=points
+        dim_x=7, dim_z=3, dt=1.0, hx=ct_position_hx, fx=ct_transition, points=points
     )
     ukf.x, ukf.P = x.copy(), P.copy()
     return ukf
@@ -131,7 +134,7 @@ def test_predict_and_update_equal_filterpy_ukf_over_200_steps_of_60_tracks() -> 
             if not slots:
                 continue
             times = t_s + rng.uniform(-0.2, 0.2, len(slots))  # a dt per track
-            sel, hx = (POS, _ct_position_hx) if kind is Kind.POSITION else (VEL, _ct_velocity_hx)
+            sel, hx = (POS, ct_position_hx) if kind is Kind.POSITION else (VEL, ct_velocity_hx)
             sigma = np.array([10.0, 10.0, 5.0]) if kind is Kind.POSITION else np.full(3, 0.5)
             z = np.array(
                 [
@@ -148,7 +151,7 @@ def test_predict_and_update_equal_filterpy_ukf_over_200_steps_of_60_tracks() -> 
             bank.update(slots, z, R, kind)
             for j, s in enumerate(slots):
                 ukf = reference[s]
-                ukf.Q = _ct_process_noise(cfg, float(dts[j]))
+                ukf.Q = ct_process_noise_of(cfg, float(dts[j]))
                 ukf.predict(dt=float(dts[j]))
                 ukf.update(z[j], R=R[j], hx=hx)
                 n_updates += 1
@@ -234,7 +237,7 @@ def random_encounter(seed: int, n_aircraft: int, n_ticks: int) -> list[list[tupl
     return ticks
 
 
-def assert_same_trackers(ref: Tracker, bat: BatchedTracker, t_s: float, full: bool) -> None:
+def assert_same_trackers(ref: Tracker, bat: Tracker, t_s: float, full: bool) -> None:
     assert ref.counters == bat.counters
     assert list(ref.tracks) == list(bat.tracks)
     assert len(ref) == len(bat)
@@ -264,9 +267,9 @@ _NOT_QUEUED = {Outcome.CREATED, Outcome.REJECTED_INVALID, Outcome.NO_TRACK}
 
 
 def test_buffered_tracker_equals_filterpy_tracker_over_a_long_encounter_of_50_aircraft() -> None:
-    ref = Tracker("ukf")
-    bat = Tracker(BATCHED_FILTER_NAME)
-    assert isinstance(bat, BatchedTracker) and bat.buffered
+    ref = make_tracker("ukf")
+    bat = make_tracker(BATCHED_FILTER_NAME)
+    assert isinstance(bat.bank, BatchedUkf) and bat.buffered
     n_measurements = 0
     for k, events in enumerate(random_encounter(seed=5, n_aircraft=50, n_ticks=200)):
         expected: list[Outcome] = []  # what each measurement did to its track, in order
@@ -302,8 +305,8 @@ def test_buffered_tracker_equals_filterpy_tracker_over_a_long_encounter_of_50_ai
 
 
 def test_unbuffered_tracker_returns_what_the_filterpy_tracker_returns() -> None:
-    ref = Tracker("ukf", track_timeout_s=5.0, owner="uav1")
-    bat = BatchedTracker(track_timeout_s=5.0, owner="uav1", buffered=False)
+    ref = make_tracker("ukf", track_timeout_s=5.0, owner="uav1")
+    bat = make_tracker(BATCHED_FILTER_NAME, track_timeout_s=5.0, owner="uav1", buffered=False)
     for k, events in enumerate(random_encounter(seed=11, n_aircraft=15, n_ticks=120)):
         for method, icao, t, z, R in events:
             assert getattr(ref, method)(icao, t, z, R) == getattr(bat, method)(icao, t, z, R)
@@ -315,7 +318,7 @@ def test_unbuffered_tracker_returns_what_the_filterpy_tracker_returns() -> None:
 
 def test_gate_rejections_then_reinitialisation_happen_at_the_same_fixes() -> None:
     cfg = TrackingConfig(max_consecutive_rejections=3)
-    ref, bat = Tracker("ukf", config=cfg), BatchedTracker(config=cfg)
+    ref, bat = make_tracker("ukf", config=cfg), make_tracker(BATCHED_FILTER_NAME, config=cfg)
     icao = 0x4840D6
     script: list[tuple[str, float, list[float]]] = [("update_position", 0.0, [0, 0, 1000])]
     for k in range(1, 7):  # north at 60 m/s
@@ -339,7 +342,7 @@ def test_gate_rejections_then_reinitialisation_happen_at_the_same_fixes() -> Non
 
 
 def test_a_tick_is_queued_and_applied_at_the_first_read() -> None:
-    bat = BatchedTracker()
+    bat = make_tracker(BATCHED_FILTER_NAME)
     assert bat.update_position(1, 0.0, [0.0, 0.0, 100.0]) is True  # starts the track now
     assert bat.update_velocity(2, 0.0, [1.0, 0.0, 0.0]) is False  # no track: kept as hint
     assert bat.update_position(1, 1.0, [50.0, 0.0, 100.0]) is True
@@ -364,25 +367,25 @@ def test_a_tick_is_queued_and_applied_at_the_first_read() -> None:
 
 
 def test_the_batched_tracker_is_selected_by_name_and_filterpy_stays_the_default() -> None:
-    assert type(Tracker()) is Tracker and Tracker().filter_name == "ukf"
-    bat = Tracker("ukf-batched", 5.0, owner="uav7")
-    assert isinstance(bat, BatchedTracker) and isinstance(bat, Tracker)
+    assert isinstance(make_tracker().bank, TrackBank) and make_tracker().filter_name == "ukf"
+    bat = make_tracker("ukf-batched", 5.0, owner="uav7")
+    assert isinstance(bat.bank, BatchedUkf) and isinstance(bat, Tracker)
     assert (bat.filter_name, bat.track_timeout_s, bat.owner) == ("ukf-batched", 5.0, "uav7")
-    assert isinstance(Tracker(filter_name="ukf-batched", buffered=False), BatchedTracker)
+    assert isinstance(make_tracker(filter_name="ukf-batched", buffered=False).bank, BatchedUkf)
     with pytest.raises(ValueError, match="'ukf', 'ekf', 'kf', 'ukf-batched'"):
-        Tracker("pf")
-    with pytest.raises(ValueError, match="allowed: 'ukf-batched'"):
-        BatchedTracker("ukf")
+        make_tracker("pf")
+    with pytest.raises(ValueError, match=r"allowed: 'ukf', 'ekf', 'kf'$"):
+        TrackBank("ukf-batched")  # the per-track bank refuses the batched name
     with pytest.raises(ValueError, match="track_timeout_s"):
-        Tracker("ukf-batched", 0.0)
+        make_tracker("ukf-batched", 0.0)
 
 
 def test_importing_and_running_the_batched_tracker_loads_neither_filterpy_nor_scipy() -> None:
     code = (
         "import sys\n"
-        "import uav_agent.batched_ukf\n"
-        "from uav_agent.tracking import Tracker\n"
-        "t = Tracker('ukf-batched')\n"
+        "import uav_agent.tracking.batched\n"
+        "from uav_agent.tracking import make_tracker\n"
+        "t = make_tracker('ukf-batched')\n"
         "t.update_position(1, 0.0, [0.0, 0.0, 100.0])\n"
         "t.update_position(1, 1.0, [9.0, 0.0, 100.0])\n"
         "t.update_velocity(1, 1.0, [9.0, 0.0, 0.0])\n"
@@ -390,7 +393,7 @@ def test_importing_and_running_the_batched_tracker_loads_neither_filterpy_nor_sc
         "assert t.counters['position_accepted'] == 1\n"
         "heavy = ('filterpy', 'scipy', 'matplotlib')\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] in heavy))\n"
-        "Tracker('ukf').update_position(1, 0.0, [0.0, 0.0, 100.0])\n"
+        "make_tracker('ukf').update_position(1, 0.0, [0.0, 0.0, 100.0])\n"
         "print('filterpy.kalman' in sys.modules)\n"
     )
     out = subprocess.run(
@@ -435,7 +438,7 @@ def test_an_agent_configured_with_ukf_batched_flies_as_with_ukf() -> None:
     for name in ("ukf", "ukf-batched"):
         west = _agent(name, "west", 0x111111, -6000.0, 90.0)
         east = _agent(name, "east", 0x222222, 6000.0, 270.0)
-        assert isinstance(west.tracker, BatchedTracker) == (name == "ukf-batched")
+        assert isinstance(west.tracker.bank, BatchedUkf) == (name == "ukf-batched")
         log = []
         for k in range(601):  # 60 s: tracks start, the conflict is found and resolved
             outputs = [west.step(k * 0.1), east.step(k * 0.1)]

@@ -24,8 +24,8 @@ from uav_agent.tracking import (
     FILTER_NAMES,
     Outcome,
     Track,
-    Tracker,
     TrackingConfig,
+    make_tracker,
 )
 
 ICAO = 0x4840D6
@@ -358,7 +358,7 @@ def test_out_of_order_measurements_are_rejected_with_a_reason() -> None:
 
 
 def test_tracker_drops_a_track_after_the_timeout() -> None:
-    tracker = Tracker("ukf", track_timeout_s=10.0)
+    tracker = make_tracker("ukf", track_timeout_s=10.0)
     tracker.update_position(ICAO, 0.0, [0.0, 0.0, 100.0])
     tracker.update_position(0x00ABCD, 0.0, [500.0, 0.0, 100.0])
     tracker.update_position(0x00ABCD, 8.0, [500.0, 400.0, 100.0])
@@ -372,7 +372,7 @@ def test_tracker_drops_a_track_after_the_timeout() -> None:
 
 
 def test_tracker_counts_outcomes_and_uses_an_early_velocity() -> None:
-    tracker = Tracker()
+    tracker = make_tracker()
     assert tracker.update_velocity(ICAO, 0.5, [0.0, 80.0, 0.0]) is False
     assert tracker.counters["velocity_no_track"] == 1
     assert tracker.update_position(ICAO, 1.0, [0.0, 0.0, 300.0])
@@ -393,7 +393,7 @@ def test_tracker_counts_outcomes_and_uses_an_early_velocity() -> None:
 
 
 def test_tracker_applies_a_velocity_newer_than_the_first_fix_as_an_update() -> None:
-    tracker = Tracker("ekf")
+    tracker = make_tracker("ekf")
     tracker.update_velocity(ICAO, 3.0, [60.0, 0.0, 0.0])
     assert tracker.update_position(ICAO, 2.0, [0.0, 0.0, 300.0])
     track = tracker.tracks[ICAO]
@@ -404,7 +404,7 @@ def test_tracker_applies_a_velocity_newer_than_the_first_fix_as_an_update() -> N
 
 @pytest.mark.parametrize("name", FILTER_NAMES)
 def test_filters_are_selectable_by_name(name: str) -> None:
-    tracker = Tracker(name)
+    tracker = make_tracker(name)
     assert tracker.filter_name == name
     tracker.update_position(ICAO, 0.0, [0.0, 0.0, 100.0])
     tracker.update_velocity(ICAO, 0.0, [20.0, 0.0, 0.0])
@@ -418,20 +418,20 @@ def test_filters_are_selectable_by_name(name: str) -> None:
 
 def test_unknown_filter_name_raises_value_error_naming_the_allowed_names() -> None:
     with pytest.raises(ValueError, match=r"'ukf', 'ekf', 'kf'"):
-        Tracker("pf")
+        make_tracker("pf")
     with pytest.raises(ValueError, match="allowed"):
         Track(0.0, [0.0, 0.0, 0.0], filter_name="UKF")
 
 
 def test_bad_parameters_are_refused_with_the_valid_range() -> None:
     with pytest.raises(ValueError, match="track_timeout_s"):
-        Tracker(track_timeout_s=0.0)
+        make_tracker(track_timeout_s=0.0)
     with pytest.raises(ValueError, match="0 < p <= 1"):
         TrackingConfig(gate_probability=1.5)
     with pytest.raises(ValueError, match="position_sigma_m"):
         TrackingConfig(position_sigma_m=-1.0)
     with pytest.raises(ValueError, match="0xFFFFFF"):
-        Tracker().update_position(0x1000000, 0.0, [0.0, 0.0, 0.0])
+        make_tracker().update_position(0x1000000, 0.0, [0.0, 0.0, 0.0])
 
 
 def test_gate_threshold_is_the_chi_square_quantile_for_three_dof() -> None:

@@ -1,4 +1,4 @@
-"""The "ukf" tracker for all tracks at once: vectorised numpy UKF steps, no filterpy.
+"""The "ukf-batched" filter bank: the "ukf" maths for all tracks at once in numpy, no filterpy.
 
 Pure core: no Zenoh, no clock, no I/O; every call takes the simulated time ``t_s``.
 
@@ -8,8 +8,7 @@ costs about 0.6 s and 70 MB per process (it pulls scipy). Here one tick predicts
 updates every track that has a measurement in a handful of numpy calls over arrays of
 shape (tracks, 15, 7), so the cost of an agent's tracking grows slowly with the number
 of tracks. Importing this module imports numpy, :mod:`uav_agent.motion` and
-:mod:`uav_agent.tracking` (which imports filterpy and scipy only when a filterpy filter
-or ``TrackingConfig.gate_threshold`` is used), never filterpy or scipy.
+:mod:`uav_agent.tracking.types`, never filterpy or scipy.
 
 The filter is filterpy's, step by step (filterpy 2.0 ``UnscentedKalmanFilter`` with
 ``MerweScaledSigmaPoints(n=7, alpha=1e-3, beta=2, kappa=0)``), on the CT model of
@@ -31,7 +30,7 @@ The filter is filterpy's, step by step (filterpy 2.0 ``UnscentedKalmanFilter`` w
   ``S = sum Wc (chi_h - zp)(chi_h - zp)^T + R``, ``Pxz = sum Wc (chi - x)(chi_h - zp)^T``,
   ``K = Pxz S^-1`` (``inv``, as filterpy), ``x += K (z - zp)``, ``P -= K S K^T``.
 * gating, re-initialisation, out-of-order and timeout rules: exactly those of
-  :class:`uav_agent.tracking.Track` (read its module docstring): the gate compares
+  :class:`uav_agent.tracking.Track` (read the package docstring): the gate compares
   ``y^T S^-1 y`` with ``y = z - H x_prior``, ``S = H P_prior H^T + R`` against the
   chi-square 3-dof quantile; a rejection leaves the track as it was; the
   ``max_consecutive_rejections``-th rejection in a row re-initialises from the fix.
@@ -55,9 +54,9 @@ API:
   ``P (cap, 7, 7)``, ``t_s (cap,)`` indexed by slot; :meth:`BatchedUkf.predict_to` and
   :meth:`BatchedUkf.update` are filterpy's ``predict`` and ``update`` for the tracks in
   ``slots``; :meth:`BatchedUkf.step` is :class:`~uav_agent.tracking.Track`'s gated update.
-* :class:`BatchedTracker`: :class:`uav_agent.tracking.Tracker`'s interface over a
-  :class:`BatchedUkf`. Select it with ``Tracker("ukf-batched")`` (or the agent's
-  ``filter_name = "ukf-batched"``), or build it directly.
+  It is a :class:`~uav_agent.tracking.bank.FilterBank`: ``make_tracker("ukf-batched")``
+  (or the agent's ``filter_name = "ukf-batched"``) puts a
+  :class:`~uav_agent.tracking.tracker.Tracker` over one.
 """
 
 from __future__ import annotations
@@ -65,30 +64,23 @@ from __future__ import annotations
 import functools
 import logging
 import math
-from collections.abc import Iterator, Mapping, Sequence
-from typing import Final, Literal, NamedTuple, cast
+from collections.abc import Sequence
+from typing import Final, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uav_agent.motion import CT_DIM, CT_OMEGA_INDEX, CT_POSITION_INDEX, CT_VELOCITY_INDEX
-from uav_agent.tracking import (
-    BATCHED_FILTER_NAME,
-    COUNTER_KEYS,
+from uav_agent.tracking.types import (
     UKF_ALPHA,
     UKF_BETA,
     UKF_KAPPA,
+    FilterName,
     Kind,
     Outcome,
-    Tracker,
+    StraightState,
     TrackEstimate,
     TrackingConfig,
-    VelocityFix,
-    _check_icao,
-    _check_positive,
-    _covariance3,
-    _is_finite,
-    _vector3,
 )
 
 __all__ = [
@@ -96,8 +88,6 @@ __all__ = [
     "STEP_OUTCOMES",
     "WC",
     "WM",
-    "BatchedTrackView",
-    "BatchedTracker",
     "BatchedUkf",
     "chi2_3dof_quantile",
     "ct_process_noise_per_track",
@@ -186,7 +176,7 @@ def chi2_3dof_quantile(probability: float) -> float:
                 k += 1
                 term *= y / (1.5 + k)
                 total += term
-            return y**1.5 * math.exp(-y) / math.gamma(2.5) * total
+            return float(y**1.5 * math.exp(-y) / math.gamma(2.5) * total)
         return math.erf(math.sqrt(y)) - math.sqrt(2.0 * x / math.pi) * math.exp(-y)
 
     # Wilson-Hilferty start, then Newton steps on the tail (tail' = -+ pdf).
@@ -646,438 +636,75 @@ class BatchedUkf:
         self.t_s[s] = self.last_data_t_s[s] = t
         self.rejections[s, _KIND_COLUMN[kind]] = 0
 
-
-# --------------------------------------------------------------------------- tracker
-
-
-class _Pending(NamedTuple):
-    slot: int
-    kind: Kind
-    t_s: float
-    z: FloatArray
-    R: FloatArray
-    icao: int
-    seq: int  # submission number, to keep last_outcome the outcome of the newest
-
-
-class BatchedTrackView:
-    """Read-only view of one track of a :class:`BatchedTracker` (``Track``'s inspection API).
-
-    Every read flushes the tracker's pending updates first.
-    """
-
-    def __init__(self, tracker: BatchedTracker, icao: int) -> None:
-        self._tracker = tracker
-        self.icao = icao
-
-    def __repr__(self) -> str:
-        return f"BatchedTrackView(icao={self.icao:06X})"
-
-    def _slot(self) -> int:
-        return self._tracker._slot_of(self.icao)
+    # ------------------------------------------------------- the FilterBank protocol
 
     @property
-    def filter_name(self) -> str:
-        return BATCHED_FILTER_NAME
+    def filter_name(self) -> FilterName:
+        """Always ``FilterName.UKF_BATCHED``."""
+        return FilterName.UKF_BATCHED
 
-    @property
-    def t_s(self) -> float:
-        return float(self._tracker._ukf.t_s[self._slot()])
+    def add_track(
+        self, t_s: float, p_m: FloatArray, R: FloatArray, v_mps: FloatArray, P_v: FloatArray
+    ) -> int:
+        """:meth:`add_from_fix` (the ``FilterBank`` name)."""
+        return self.add_from_fix(t_s, p_m, R, v_mps, P_v)
 
-    @property
-    def last_data_t_s(self) -> float:
-        return float(self._tracker._ukf.last_data_t_s[self._slot()])
+    def remove_tracks(self, slots: Sequence[int]) -> None:
+        """:meth:`remove` (the ``FilterBank`` name)."""
+        self.remove(slots)
 
-    @property
-    def x(self) -> FloatArray:
-        return self._tracker._ukf.x[self._slot()].copy()
+    def step_tracks(
+        self, slots: IntArray, t_s: FloatArray, z: FloatArray, R: FloatArray, kind: Kind
+    ) -> list[Outcome]:
+        """:meth:`step` on checked arrays, as outcomes."""
+        return [STEP_OUTCOMES[code] for code in self._step(slots, t_s, z, R, kind).tolist()]
 
-    @property
-    def P(self) -> FloatArray:  # noqa: N802 (textbook letter)
-        return self._tracker._ukf.P[self._slot()].copy()
+    def time_of(self, slot: int) -> float:
+        return float(self.t_s[slot])
 
-    @property
-    def last_outcome(self) -> Outcome:
-        return self._tracker._last_outcome[self.icao]
+    def data_times(self, slots: Sequence[int]) -> FloatArray:
+        return self.last_data_t_s[np.asarray(slots, dtype=np.intp)]
 
-    @property
-    def last_mahalanobis2(self) -> float:
-        return float(self._tracker._ukf.last_mahalanobis2[self._slot()])
+    def state_of(self, slot: int) -> tuple[FloatArray, FloatArray]:
+        return self.x[slot].copy(), self.P[slot].copy()
 
-    def predict_at(self, t_s: float) -> TrackEstimate:
-        """See ``Track.predict_at``."""
-        return self._tracker._estimates_of([self.icao], t_s)[self.icao]
+    def mahalanobis2_of(self, slot: int) -> float:
+        return float(self.last_mahalanobis2[slot])
 
-    def straight_at(
-        self, t_s: float
-    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-        """See ``Track.straight_at``."""
-        return self._tracker._straight_of([self.icao], t_s)[self.icao]
-
-
-class _TrackViews(Mapping[int, BatchedTrackView]):
-    def __init__(self, tracker: BatchedTracker) -> None:
-        self._tracker = tracker
-
-    def __getitem__(self, icao: int) -> BatchedTrackView:
-        if icao not in self._tracker._slots:
-            raise KeyError(icao)
-        return BatchedTrackView(self._tracker, icao)
-
-    def __iter__(self) -> Iterator[int]:
-        return iter(list(self._tracker._slots))
-
-    def __len__(self) -> int:
-        return len(self._tracker._slots)
-
-
-class BatchedTracker(Tracker):
-    """:class:`~uav_agent.tracking.Tracker` with the "ukf" filter for all tracks at once.
-
-    Same constructor keywords and public interface as ``Tracker``, same results as
-    ``Tracker("ukf")`` to ``np.allclose`` (each track sees the same operations in the
-    same order), same counters, log messages and drop rule. ``Tracker("ukf-batched")``
-    returns one of these.
-
-    Buffering (``buffered=True``, the default): :meth:`update_position` and
-    :meth:`update_velocity` of an existing track only check and queue the measurement;
-    the queue is applied at :meth:`flush` or at any read (:meth:`drop_stale`,
-    :meth:`straight_states`, :meth:`estimates`, :attr:`counters`, :attr:`tracks`), in
-    rounds: the k-th queued measurement of every track in round k, one vectorised
-    :meth:`BatchedUkf.step` per kind. What does not depend on a filter is done at once:
-    shape errors raise, non-finite values are counted as ``rejected_invalid``, a fix of an
-    unknown aircraft starts its track (so ``icao in tracker`` and ``len`` are current), a
-    velocity without a track is kept as a hint. So the update methods return False for
-    a measurement refused at once and True otherwise ("queued or used"); the real
-    outcome of each queued measurement is in the list :meth:`flush` returns.
-    With ``buffered=False`` every update is applied at once and returns exactly what
-    ``Tracker`` returns (slower: no batching).
-
-    Args:
-        filter_name: must be "ukf-batched".
-        track_timeout_s, config, owner: as ``Tracker``.
-        buffered: queue updates until the next read (see above).
-    """
-
-    def __init__(
-        self,
-        filter_name: str = BATCHED_FILTER_NAME,
-        track_timeout_s: float = 10.0,
-        *,
-        config: TrackingConfig | None = None,
-        owner: str = "",
-        buffered: bool = True,
-    ) -> None:
-        # Tracker.__init__ is not called: it builds the per-track dict this class replaces.
-        if filter_name != BATCHED_FILTER_NAME:
-            raise ValueError(
-                f"unknown filter_name {filter_name!r} for BatchedTracker; "
-                f"allowed: {BATCHED_FILTER_NAME!r}"
-            )
-        _check_positive("track_timeout_s", track_timeout_s)
-        self._filter_name = filter_name
-        self._track_timeout_s = float(track_timeout_s)
-        self._config = config if config is not None else TrackingConfig()
-        self._owner = owner
-        self._buffered = bool(buffered)
-        self._ukf = BatchedUkf(self._config)
-        self._slots: dict[int, int] = {}  # icao -> slot, in the order the tracks started
-        self._last_outcome: dict[int, Outcome] = {}
-        self._last_seq: dict[int, int] = {}  # icao -> seq of the outcome in _last_outcome
-        self._seq = 0
-        self._pending: list[_Pending] = []
-        self._velocity_hints: dict[int, VelocityFix] = {}
-        self._counters: dict[str, int] = dict.fromkeys(COUNTER_KEYS, 0)
-        self._position_R = self._config.position_R
-        self._velocity_R = self._config.velocity_R
-        self._accel_diag = np.diag(
-            [
-                self._config.accel_psd_m2ps3,
-                self._config.accel_psd_m2ps3,
-                self._config.vertical_accel_psd_m2ps3,
-            ]
-        )
-
-    def __repr__(self) -> str:
-        return (
-            f"BatchedTracker(track_timeout_s={self._track_timeout_s!r}, "
-            f"owner={self._owner!r}, tracks={len(self._slots)}, pending={len(self._pending)})"
-        )
-
-    @property
-    def buffered(self) -> bool:
-        return self._buffered
-
-    @property
-    def filter_bank(self) -> BatchedUkf:
-        """The arrays behind the tracks, for inspection only (do not mutate them)."""
-        self.flush()
-        return self._ukf
-
-    @property
-    def tracks(self) -> Mapping[int, BatchedTrackView]:  # type: ignore[override]
-        """Read-only views of the live tracks (``Track``'s inspection properties)."""
-        self.flush()
-        return _TrackViews(self)
-
-    @property
-    def counters(self) -> dict[str, int]:
-        """A copy of the update counters (after applying the pending updates)."""
-        self.flush()
-        return dict(self._counters)
-
-    @property
-    def pending(self) -> int:
-        """Number of queued measurements."""
-        return len(self._pending)
-
-    def __len__(self) -> int:
-        return len(self._slots)
-
-    def __contains__(self, icao: object) -> bool:
-        return icao in self._slots
-
-    def _slot_of(self, icao: int) -> int:
-        self.flush()
-        return self._slots[icao]
-
-    # --------------------------------------------------------------------- updates
-
-    def update_position(
-        self, icao: int, t_s: float, p_m: ArrayLike, R: ArrayLike | None = None
-    ) -> bool:
-        """Feed a decoded position fix (3,) ENU m at ``t_s``; a new ICAO starts a track.
-
-        Returns False when refused at once (non-finite); otherwise True when buffered,
-        or whether the fix was used when not buffered (see the class docstring).
-        """
-        icao = _check_icao(icao)
-        z = _vector3("p_m", p_m)
-        if icao in self._slots:
-            return self._submit(icao, Kind.POSITION, t_s, z, R, self._position_R)
-        if not _is_finite(t_s, z) or (R is not None and not _is_finite(R)):
-            self._count(Kind.POSITION, Outcome.REJECTED_INVALID)
-            return False
-        R_z = _covariance3("R", R, self._position_R)
-        hint = self._velocity_hints.pop(icao, None)
-        if hint is not None and abs(t_s - hint.t_s) > self._track_timeout_s:
-            hint = None
-        early_hint = hint if hint is not None and hint.t_s <= t_s else None
-        if early_hint is not None:
-            age_s = t_s - early_hint.t_s
-            v_mean = early_hint.v_mps
-            R_v = early_hint.R if early_hint.R is not None else self._velocity_R
-            v_P = R_v + age_s * self._accel_diag
-        else:
-            v_mean, v_P = np.zeros(3), self._config.initial_velocity_P
-        self._slots[icao] = self._ukf.add_from_fix(float(t_s), z, R_z, v_mean, v_P)
-        self._last_outcome[icao] = Outcome.CREATED
-        self._last_seq[icao] = self._seq
-        self._count(Kind.POSITION, Outcome.CREATED)
-        logger.debug("%s: new %s track %06X at t_s=%.3f", self._owner, self._filter_name, icao, t_s)
-        if hint is not None and early_hint is None:
-            self.update_velocity(icao, hint.t_s, hint.v_mps, hint.R)
-        return True
-
-    def update_velocity(
-        self, icao: int, t_s: float, v_mps: ArrayLike, R: ArrayLike | None = None
-    ) -> bool:
-        """Feed a decoded velocity (3,) ENU m/s at ``t_s``.
-
-        Without a track yet the newest velocity is kept to initialise the track at its
-        first position fix, and False is returned (counted as ``velocity_no_track``).
-        Otherwise as :meth:`update_position`.
-        """
-        icao = _check_icao(icao)
-        v = _vector3("v_mps", v_mps)
-        if icao in self._slots:
-            return self._submit(icao, Kind.VELOCITY, t_s, v, R, self._velocity_R)
-        R_v = None if R is None else _covariance3("R", R, self._velocity_R)
-        if not _is_finite(t_s, v) or (R_v is not None and not _is_finite(R_v)):
-            self._count(Kind.VELOCITY, Outcome.REJECTED_INVALID)
-            return False
-        old = self._velocity_hints.get(icao)
-        if old is None or t_s >= old.t_s:
-            self._velocity_hints[icao] = VelocityFix(float(t_s), v, R_v)
-        self._count(Kind.VELOCITY, Outcome.NO_TRACK)
-        return False
-
-    def _submit(
-        self,
-        icao: int,
-        kind: Kind,
-        t_s: float,
-        z: FloatArray,
-        R: ArrayLike | None,
-        default_R: FloatArray,
-    ) -> bool:
-        R_z = _covariance3("R", R, default_R)
-        self._seq += 1
-        # _is_finite costs ~20 us; the default R is finite, three floats are cheap.
-        if not (
-            math.isfinite(t_s)
-            and all(map(math.isfinite, z.tolist()))
-            and (R is None or bool(np.isfinite(R_z).all()))
-        ):
-            self._last_outcome[icao] = Outcome.REJECTED_INVALID
-            self._last_seq[icao] = self._seq
-            self._count(kind, Outcome.REJECTED_INVALID)
-            logger.debug(
-                "%s %06X: %s rejected, non-finite t_s=%r z=%r", self._owner, icao, kind, t_s, z
-            )
-            return False
-        self._pending.append(_Pending(self._slots[icao], kind, float(t_s), z, R_z, icao, self._seq))
-        if self._buffered:
-            return True
-        return self.flush()[-1] in (Outcome.ACCEPTED, Outcome.REINITIALISED)
-
-    def flush(self) -> list[Outcome]:
-        """Apply the queued measurements; return their outcomes in the order they came."""
-        pending, self._pending = self._pending, []
-        if not pending:
+    def straight_states(self, slots: Sequence[int], t_s: float) -> list[StraightState]:
+        """Each track's (position, velocity) at ``t_s`` along its velocity (no sigma points)."""
+        if not slots:
             return []
-        rounds: list[dict[Kind, list[int]]] = []
-        seen: dict[int, int] = {}
-        for i, op in enumerate(pending):
-            k = seen.get(op.slot, 0)
-            seen[op.slot] = k + 1
-            if k == len(rounds):
-                rounds.append({Kind.POSITION: [], Kind.VELOCITY: []})
-            rounds[k][op.kind].append(i)
-        outcomes: list[Outcome] = [Outcome.ACCEPTED] * len(pending)
-        for by_kind in rounds:
-            for kind, members in by_kind.items():
-                if not members:
-                    continue
-                ops = [pending[i] for i in members]
-                default_R = self._position_R if kind is Kind.POSITION else self._velocity_R
-                R = (
-                    np.broadcast_to(default_R, (len(ops), 3, 3))
-                    if all(op.R is default_R for op in ops)
-                    else np.array([op.R for op in ops])
-                )
-                codes = self._ukf._step(
-                    np.array([op.slot for op in ops], dtype=np.intp),
-                    np.array([op.t_s for op in ops]),
-                    np.array([op.z for op in ops]),
-                    R,
-                    kind,
-                )
-                for i, op, code in zip(members, ops, codes.tolist(), strict=True):
-                    outcome = STEP_OUTCOMES[code]
-                    outcomes[i] = outcome
-                    if op.seq > self._last_seq[op.icao]:
-                        self._last_outcome[op.icao] = outcome
-                        self._last_seq[op.icao] = op.seq
-                    self._count(kind, outcome)
-                    if code != _ACCEPTED:
-                        self._log_outcome(op, outcome)
-        return outcomes
-
-    def _log_outcome(self, op: _Pending, outcome: Outcome) -> None:
-        label = f"{self._owner} {op.icao:06X}".strip()
-        if outcome is Outcome.REINITIALISED:
-            logger.info(
-                "%s: track re-initialised from a %s fix at t_s=%.3f after %d rejections in a row",
-                label,
-                op.kind,
-                op.t_s,
-                self._config.max_consecutive_rejections,
-            )
-        elif logger.isEnabledFor(logging.DEBUG):
-            if outcome is Outcome.REJECTED_GATE:
-                d2 = float(self._ukf.last_mahalanobis2[op.slot])
-                logger.debug(
-                    "%s: %s rejected by the gate at t_s=%.3f: d2=%.1f > %.1f",
-                    label,
-                    op.kind,
-                    op.t_s,
-                    d2,
-                    self._ukf.gate_threshold,
-                )
-            else:
-                logger.debug(
-                    "%s: %s rejected, t_s=%.3f is older than the track (%.3f)",
-                    label,
-                    op.kind,
-                    op.t_s,
-                    float(self._ukf.t_s[op.slot]),
-                )
-
-    # ----------------------------------------------------------------------- reads
-
-    def drop_stale(self, t_s: float) -> list[int]:
-        """Drop tracks silent for more than ``track_timeout_s`` at ``t_s``; return their ICAOs.
-
-        Velocity frames of aircraft without a track are forgotten after the same time.
-        """
-        self.flush()
-        dropped: list[int] = []
-        if self._slots:
-            icaos = list(self._slots)
-            slots = np.fromiter(self._slots.values(), dtype=np.intp, count=len(icaos))
-            stale = (t_s - self._ukf.last_data_t_s[slots]) > self._track_timeout_s
-            if stale.any():
-                dropped = [icao for icao, s in zip(icaos, stale.tolist(), strict=True) if s]
-                self._ukf.remove([self._slots.pop(icao) for icao in dropped])
-                for icao in dropped:
-                    del self._last_outcome[icao], self._last_seq[icao]
-                    logger.info(
-                        "%s: track %06X dropped at t_s=%.3f (timeout)", self._owner, icao, t_s
-                    )
-        self._counters["tracks_dropped"] += len(dropped)
-        for icao in [
-            i for i, h in self._velocity_hints.items() if t_s - h.t_s > self._track_timeout_s
-        ]:
-            del self._velocity_hints[icao]
-        return dropped
-
-    def straight_states(
-        self, t_s: float
-    ) -> dict[int, tuple[tuple[float, float, float], tuple[float, float, float]]]:
-        """Every live track's (position, velocity) at ``t_s``, see ``Track.straight_at``."""
-        self.flush()
-        return self._straight_of(list(self._slots), t_s)
-
-    def estimates(self, t_s: float) -> dict[int, TrackEstimate]:
-        """Every live track predicted to ``t_s`` (the filters are not changed)."""
-        self.flush()
-        return self._estimates_of(list(self._slots), t_s)
-
-    def _slot_array(self, icaos: list[int]) -> IntArray:
-        return np.fromiter((self._slots[i] for i in icaos), dtype=np.intp, count=len(icaos))
-
-    def _straight_of(
-        self, icaos: list[int], t_s: float
-    ) -> dict[int, tuple[tuple[float, float, float], tuple[float, float, float]]]:
-        self.flush()
-        if not icaos:
-            return {}
-        slots = self._slot_array(icaos)
-        x = self._ukf.x[slots]
+        s = np.asarray(slots, dtype=np.intp)
+        x = self.x[s]
         v = x[:, _VELOCITY]
-        p = x[:, _POSITION] + v * (t_s - self._ukf.t_s[slots])[:, np.newaxis]
-        return {
-            icao: (tuple(pi), tuple(vi))
-            for icao, pi, vi in zip(icaos, p.tolist(), v.tolist(), strict=True)
-        }
+        p = x[:, _POSITION] + v * (t_s - self.t_s[s])[:, np.newaxis]
+        return [
+            (
+                cast(tuple[float, float, float], tuple(pi)),
+                cast(tuple[float, float, float], tuple(vi)),
+            )
+            for pi, vi in zip(p.tolist(), v.tolist(), strict=True)
+        ]
 
-    def _estimates_of(self, icaos: list[int], t_s: float) -> dict[int, TrackEstimate]:
-        self.flush()
-        if not icaos:
-            return {}
-        x, P = self._ukf.peek(self._slot_array(icaos), t_s)
+    def estimates(self, slots: Sequence[int], t_s: float) -> list[TrackEstimate]:
+        """Each track predicted to ``t_s`` (:meth:`peek`), as estimates."""
+        if not slots:
+            return []
+        x, P = self.peek(np.asarray(slots, dtype=np.intp), t_s)
         P6 = P[:, _ESTIMATE[:, np.newaxis], _ESTIMATE]
-        out: dict[int, TrackEstimate] = {}
-        for i, icao in enumerate(icaos):
+        out: list[TrackEstimate] = []
+        for i in range(len(slots)):
             v = x[i, _VELOCITY]
-            out[icao] = TrackEstimate(
-                t_s=float(t_s),
-                p_m=x[i, _POSITION],
-                v_mps=v,
-                P=P6[i],
-                track_rad=float(math.atan2(v[0], v[1]) % (2.0 * math.pi)),
-                gs_mps=float(math.hypot(v[0], v[1])),
-                turn_rate_radps=float(x[i, CT_OMEGA_INDEX]),
+            out.append(
+                TrackEstimate(
+                    t_s=float(t_s),
+                    p_m=x[i, _POSITION],
+                    v_mps=v,
+                    P=P6[i],
+                    track_rad=float(math.atan2(v[0], v[1]) % (2.0 * math.pi)),
+                    gs_mps=float(math.hypot(v[0], v[1])),
+                    turn_rate_radps=float(x[i, CT_OMEGA_INDEX]),
+                )
             )
         return out
