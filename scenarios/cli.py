@@ -128,7 +128,7 @@ def _cmd_traffic(args: argparse.Namespace) -> int:
 
 
 def _cmd_filters(args: argparse.Namespace) -> int:
-    from uav_agent.filters_experiment import main as filters_main
+    from scenarios.experiments.filters import main as filters_main
 
     return filters_main(args.rest)
 

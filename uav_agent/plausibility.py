@@ -80,6 +80,8 @@ import math
 from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Final
 
 __all__ = [
     "REASONS",
@@ -87,6 +89,7 @@ __all__ = [
     "Fix",
     "OwnShip",
     "PlausibilityConfig",
+    "RejectReason",
     "TrafficPlausibility",
     "Velocity",
     "dead_reckoned",
@@ -99,19 +102,24 @@ __all__ = [
     "velocity_mismatch",
 ]
 
-REASONS = (
-    "implausible_speed",
-    "implausible_climb",
-    "implausible_accel",
-    "implausible_turn",
-    "position_jump",
-    "velocity_mismatch",
-    "replayed",
-    "duplicate_address",
-    "ghost",
-    "suspect",
-)
-"""Every rejection reason of this module (counter keys of the receiver)."""
+
+class RejectReason(StrEnum):
+    """Why a report is refused; the values are the receiver's counter keys."""
+
+    IMPLAUSIBLE_SPEED = "implausible_speed"
+    IMPLAUSIBLE_CLIMB = "implausible_climb"
+    IMPLAUSIBLE_ACCEL = "implausible_accel"
+    IMPLAUSIBLE_TURN = "implausible_turn"
+    POSITION_JUMP = "position_jump"
+    VELOCITY_MISMATCH = "velocity_mismatch"
+    REPLAYED = "replayed"
+    DUPLICATE_ADDRESS = "duplicate_address"
+    GHOST = "ghost"
+    SUSPECT = "suspect"
+
+
+REASONS: Final = tuple(RejectReason)
+"""Every rejection reason of this module (counter keys of the receiver), in order."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -261,33 +269,33 @@ class PlausibilityConfig:
 # ----------------------------------------------------------------------------- pure checks
 
 
-def fix_step_violation(prev: Fix, new: Fix, config: PlausibilityConfig) -> str:
-    """ "" or the reason why `new` cannot follow `prev` (speed, then climb)."""
+def fix_step_violation(prev: Fix, new: Fix, config: PlausibilityConfig) -> RejectReason | None:
+    """The reason why `new` cannot follow `prev` (speed, then climb), or None."""
     dt_s = max(new.t_s - prev.t_s, 0.1)  # one frame period: allow quantisation jitter
     if math.hypot(new.x_m - prev.x_m, new.y_m - prev.y_m) > (
         config.max_speed_mps * dt_s + config.speed_allowance_m
     ):
-        return "implausible_speed"
+        return RejectReason.IMPLAUSIBLE_SPEED
     if abs(new.alt_m - prev.alt_m) > config.max_climb_mps * dt_s + config.climb_allowance_m:
-        return "implausible_climb"
-    return ""
+        return RejectReason.IMPLAUSIBLE_CLIMB
+    return None
 
 
-def velocity_limit_violation(v: Velocity, config: PlausibilityConfig) -> str:
-    """ "" or the reason why no aircraft here flies at `v`."""
+def velocity_limit_violation(v: Velocity, config: PlausibilityConfig) -> RejectReason | None:
+    """The reason why no aircraft here flies at `v`, or None."""
     if math.hypot(v.vx_mps, v.vy_mps) > config.max_speed_mps:
-        return "implausible_speed"
+        return RejectReason.IMPLAUSIBLE_SPEED
     if abs(v.vz_mps) > config.max_climb_mps:
-        return "implausible_climb"
-    return ""
+        return RejectReason.IMPLAUSIBLE_CLIMB
+    return None
 
 
 def velocity_change_violation(
     prev: Velocity, new: Velocity, config: PlausibilityConfig, *, sustained: bool = False
-) -> str:
-    """ "" or the reason why `new` cannot follow `prev`: its speed changed faster
-    than max_accel_mps2 ("implausible_accel") or its direction with a lateral
-    acceleration above max_lateral_accel_mps2 ("implausible_turn").
+) -> RejectReason | None:
+    """The reason why `new` cannot follow `prev`, or None: its speed changed faster
+    than max_accel_mps2 (IMPLAUSIBLE_ACCEL) or its direction with a lateral
+    acceleration above max_lateral_accel_mps2 (IMPLAUSIBLE_TURN).
 
     sustained: hold the change to manoeuvre_accel_mps2 instead (what a normal
     aircraft does; used for a suspect address).
@@ -300,16 +308,16 @@ def velocity_change_violation(
     speed = math.hypot(prev.vx_mps, prev.vy_mps)
     if speed < 5.0:  # no direction to turn from: any change is an acceleration
         if math.hypot(dvx, dvy) > math.hypot(along_max, across_max) * dt_s + tol:
-            return "implausible_accel"
-        return ""
+            return RejectReason.IMPLAUSIBLE_ACCEL
+        return None
     ux, uy = prev.vx_mps / speed, prev.vy_mps / speed
     along = dvx * ux + dvy * uy
     across = abs(dvx * uy - dvy * ux)
     if across > across_max * dt_s + tol:
-        return "implausible_turn"
+        return RejectReason.IMPLAUSIBLE_TURN
     if abs(along) > along_max * dt_s + tol:
-        return "implausible_accel"
-    return ""
+        return RejectReason.IMPLAUSIBLE_ACCEL
+    return None
 
 
 def fit_velocity(fixes: Iterable[Fix]) -> FittedVelocity | None:
@@ -533,7 +541,7 @@ class _Suspicion:
 
 
 class TrafficPlausibility:
-    """Per-address plausibility state; `position` and `velocity` return "" or a reason.
+    """Per-address plausibility state; `position` and `velocity` return None or a reason.
 
     A rejected report changes no accepted state (it may start or extend a
     candidate stream and the suspicion of its address). Suspicion survives
@@ -591,7 +599,7 @@ class TrafficPlausibility:
         return None
 
     # ------------------------------------------------------------------ positions
-    def position(self, icao: int, fix: Fix) -> str:
+    def position(self, icao: int, fix: Fix) -> RejectReason | None:
         st = self._states.get(icao)
         if st is None:
             st = self._states[icao] = _State(first_heard_s=fix.t_s)
@@ -600,7 +608,7 @@ class TrafficPlausibility:
                 st.primary = _Stream.start(fix, self._history_len)
             else:
                 st.primary.add(fix)
-            return ""
+            return None
         suspicion = self._suspicions.get(icao)
         active = suspicion is not None and fix.t_s < suspicion.until_s
         primary = st.primary
@@ -615,21 +623,25 @@ class TrafficPlausibility:
         stale = fix.t_s - last.t_s > c.stale_s
         if not violation and not (stale and active):
             primary.add(fix)
-            return ""
+            return None
 
         if is_replay(primary.near(fix, c.replay_tolerance_m), fix, c):
             self._mark(icao, fix.t_s)
-            return "replayed"
+            return RejectReason.REPLAYED
         joined, candidate_violation = self._feed_candidate(st, fix)
         candidate = st.candidate
         assert candidate is not None
         if primary.count == 1 and candidate.count >= 2 and last.t_s < candidate.start_t_s:
             # The single fix was the fluke (a bad global decode), not the stream.
             st.primary, st.candidate = candidate, None
-            return ""
+            return None
         interleaved = last.t_s > candidate.start_t_s
-        reason = "duplicate_address" if joined and interleaved else violation or "suspect"
-        if reason != "suspect" and (primary.count >= 2 or candidate_violation):
+        reason = (
+            RejectReason.DUPLICATE_ADDRESS
+            if joined and interleaved
+            else violation or RejectReason.SUSPECT
+        )
+        if reason is not RejectReason.SUSPECT and (primary.count >= 2 or candidate_violation):
             self._mark(icao, fix.t_s)
             active = True
         if stale and not active and candidate.count >= c.confirm_fixes:
@@ -638,7 +650,7 @@ class TrafficPlausibility:
 
     def _acquire(
         self, icao: int, st: _State, fix: Fix, suspicion: _Suspicion | None, active: bool
-    ) -> str:
+    ) -> RejectReason | None:
         """A fix of an address without a primary stream."""
         c = self.config
         own = self._own
@@ -650,7 +662,7 @@ class TrafficPlausibility:
         ):
             self._feed_candidate(st, fix)
             self._mark(icao, fix.t_s, ghost=True)
-            return "ghost"
+            return RejectReason.GHOST
         if suspicion is None:
             hint = st.velocities[-1] if st.velocities else None
             if hint is not None and fix.t_s - hint.t_s <= c.hint_age_s:
@@ -660,34 +672,34 @@ class TrafficPlausibility:
                     self._mark(icao, fix.t_s)
                     return limit
             st.primary = _Stream.start(fix, self._history_len)
-            return ""
+            return None
         _, violation = self._feed_candidate(st, fix)
         if violation:
             self._mark(icao, fix.t_s)
             active = True
         if active:
-            return "ghost" if suspicion.ghost else (violation or "suspect")
+            return RejectReason.GHOST if suspicion.ghost else (violation or RejectReason.SUSPECT)
         candidate = st.candidate
         if candidate is not None and candidate.count >= c.confirm_fixes:
             return self._promote(icao, st, fix)
-        return "suspect"
+        return RejectReason.SUSPECT
 
-    def _promote(self, icao: int, st: _State, fix: Fix) -> str:
+    def _promote(self, icao: int, st: _State, fix: Fix) -> RejectReason | None:
         """The candidate becomes the primary (re-acquisition after the hold-down)."""
         own = self._own
         if own is not None and fix.t_s >= self._warmup_end_s and inside_zone(own, fix):
             self._mark(icao, fix.t_s, ghost=True)
-            return "ghost"
+            return RejectReason.GHOST
         st.primary, st.candidate = st.candidate, None
         st.velocities.clear()
         self._suspicions.pop(icao, None)
-        return ""
+        return None
 
-    def _feed_candidate(self, st: _State, fix: Fix) -> tuple[bool, str]:
+    def _feed_candidate(self, st: _State, fix: Fix) -> tuple[bool, RejectReason | None]:
         """Add `fix` to the candidate stream if it fits, else restart the candidate.
 
         Returns (joined, violation): whether it extended the candidate, and the
-        reason it contradicts a recent candidate ("" if it does not; the
+        reason it contradicts a recent candidate (None if it does not; the
         address then has no consistent stream at all).
         """
         cand = st.candidate
@@ -695,20 +707,22 @@ class TrafficPlausibility:
             violation = fix_step_violation(cand.last, fix, self.config)
             if not violation:
                 cand.add(fix)
-                return True, ""
+                return True, None
             st.candidate = _Stream.start(fix, self._history_len)
             return False, violation
         st.candidate = _Stream.start(fix, self._history_len)
-        return False, ""
+        return False, None
 
-    def _dead_reckoning(self, st: _State, primary: _Stream, fix: Fix, *, sustained: bool) -> str:
-        """ "position_jump" if `fix` is off the path of its own velocity reports.
+    def _dead_reckoning(
+        self, st: _State, primary: _Stream, fix: Fix, *, sustained: bool
+    ) -> RejectReason | None:
+        """POSITION_JUMP if `fix` is off the path of its own velocity reports, else None.
 
         The path may bend with max_total_accel_mps2 (manoeuvre_accel_mps2 for a
         suspect address: it is granted what a normal aircraft does, no more).
         """
         if not st.velocities:
-            return ""
+            return None
         c = self.config
         scatter_m = self._scatter(primary)
         if scatter_m is None:
@@ -723,12 +737,12 @@ class TrafficPlausibility:
         for start in starts:
             moved = dead_reckoned(start, st.velocities, fix.t_s)
             if moved is None:
-                return ""
+                return None
             x, y, stray_s2 = moved
             tol = tol_m + c.velocity_tolerance_mps * (fix.t_s - start.t_s) + accel * stray_s2
             if math.hypot(fix.x_m - x, fix.y_m - y) > tol:
-                return "position_jump"
-        return ""
+                return RejectReason.POSITION_JUMP
+        return None
 
     def _scatter(self, primary: _Stream) -> float | None:
         """The position scatter of the primary's fixes, from a window that ends
@@ -774,30 +788,32 @@ class TrafficPlausibility:
             s.ghost = s.ghost or ghost
 
     # ------------------------------------------------------------------ velocities
-    def velocity(self, icao: int, v: Velocity) -> str:
+    def velocity(self, icao: int, v: Velocity) -> RejectReason | None:
         st = self._states.get(icao)
         if st is None:
             st = self._states[icao] = _State(first_heard_s=v.t_s)
         if not self.config.enabled:
             st.velocities.append(v)
-            return ""
+            return None
         c = self.config
         suspicion = self._suspicions.get(icao)
         active = suspicion is not None and v.t_s < suspicion.until_s
         primary = st.primary
         if active and (primary is None or v.t_s - primary.last.t_s > c.stale_s):
             assert suspicion is not None
-            return "ghost" if suspicion.ghost else "suspect"  # nothing left to anchor it
+            return (
+                RejectReason.GHOST if suspicion.ghost else RejectReason.SUSPECT
+            )  # nothing left to anchor it
         if primary is None:
             # Only a hint for the track's start; the first fix checks the newest one.
             st.velocities.append(v)
-            return ""
+            return None
         limit = velocity_limit_violation(v, c)
         if limit:
             self._mark(icao, v.t_s)
             return limit
         prev = st.velocities[-1] if st.velocities else None
-        change = ""
+        change: RejectReason | None = None
         if prev is not None and (active or v.t_s - prev.t_s <= c.velocity_memory_s):
             change = velocity_change_violation(prev, v, c, sustained=active)
         fit = self._fit(primary) if v.t_s - primary.last.t_s <= c.anchor_max_age_s else None
@@ -809,7 +825,7 @@ class TrafficPlausibility:
                 offset_mps, since_s = known
         if fit is not None and velocity_mismatch(fit, v, c, offset_mps=offset_mps, since_s=since_s):
             self._mark(icao, v.t_s)
-            return change or "velocity_mismatch"
+            return change or RejectReason.VELOCITY_MISMATCH
         if change and (
             fit is None
             or (
@@ -824,7 +840,7 @@ class TrafficPlausibility:
             self._mark(icao, v.t_s)
             return change
         st.velocities.append(v)
-        return ""
+        return None
 
     def _known_change(
         self, st: _State, primary: _Stream, fit: FittedVelocity, t_s: float

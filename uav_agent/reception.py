@@ -38,7 +38,7 @@ from collections import Counter
 from dataclasses import dataclass, field, replace
 
 import pyModeS
-from pyModeS.position._cpr import airborne_position_pair, airborne_position_with_ref
+from pyModeS.position import airborne_position_pair, airborne_position_with_ref
 
 from broadcaster.crc import crc24
 from broadcaster.geo import GeoOrigin, geodetic_to_plane
@@ -84,7 +84,8 @@ REJECT_REASONS = (
     "cpr_zone",
     "velocity_subtype",
     "out_of_order",
-    *PLAUSIBILITY_REASONS,  # implausible_speed, implausible_climb, ... (uav_agent.plausibility)
+    # implausible_speed, implausible_climb, ...: uav_agent.plausibility.RejectReason
+    *(reason.value for reason in PLAUSIBILITY_REASONS),
 )
 
 
@@ -338,11 +339,11 @@ class Receiver:
         )
         vz_mps = float(vrate) * FPM_TO_MPS if vrate is not None else 0.0  # type: ignore[arg-type]
         report = VelocityReport(icao, t_s, east_kt * KT_TO_MPS, north_kt * KT_TO_MPS, vz_mps)
-        reason = self.plausibility.velocity(
+        rejected = self.plausibility.velocity(
             icao, Velocity(t_s, report.vx_mps, report.vy_mps, report.vz_mps)
         )
-        if reason:
-            return None, reason
+        if rejected is not None:
+            return None, rejected.value
         aircraft.last_t_s = t_s
         self.stats.decoded["velocity"] += 1
         return report, ""
@@ -394,9 +395,9 @@ class Receiver:
         x_m, y_m = geodetic_to_plane(lat_deg, lon_deg, self.origin)
         if not (math.isfinite(x_m) and math.isfinite(y_m)):
             return None, "cpr_zone"
-        reason = self.plausibility.position(icao, Fix(t_s, x_m, y_m, cpr.alt_m, lat_deg, lon_deg))
-        if reason:
-            return None, reason
+        rejected = self.plausibility.position(icao, Fix(t_s, x_m, y_m, cpr.alt_m, lat_deg, lon_deg))
+        if rejected is not None:
+            return None, rejected.value
         aircraft.last_t_s = t_s
         self.stats.decoded["position"] += 1
         return PositionReport(icao, t_s, x_m, y_m, cpr.alt_m, lat_deg, lon_deg, decoded_by), ""

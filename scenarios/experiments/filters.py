@@ -18,16 +18,18 @@ so it cannot be a combined RMSE. What is done here instead, all of it stated:
 * Two measurement paths:
 
   - ``plain``: the noisy ENU positions go straight to the filters.
-  - ``adsb``: the noisy positions go through the real ADS-B path: ENU -> WGS-84
-    (``pymap3d.enu2geodetic`` around ``--origin``), DF17 airborne position frames,
-    alternately even and odd (``broadcaster.adsb.encode_airborne_position``), pyModeS 3
-    decode, CPR resolution (a global even/odd pair first, then local decoding against
-    the previous position), back to ENU (``pymap3d.geodetic2enu``). CPR (~5 m steps)
-    and the 25-ft altitude code quantise the fixes; the first frame alone cannot be
-    resolved, so tracks start at the second sample. The height is encoded as if it
-    were the barometric altitude.
+  - ``adsb``: the noisy positions go through the agents' own ADS-B path: DF17
+    airborne position frames, alternately even and odd, encoded by the transmitter's
+    codec (``broadcaster.frames.encode_frame``: the origin's tangent plane around
+    ``--origin`` -> WGS-84, feet), received by a :class:`uav_agent.reception.Receiver`
+    (CRC, pyModeS 3 decode, CPR resolution: a global even/odd pair first, then local
+    decoding against the previous fix; plausibility checks), its position reports
+    back in the tangent plane. CPR (~5 m steps) and the 25-ft altitude code quantise
+    the fixes; the first frame alone cannot be resolved, so tracks start at the second
+    sample. The height is encoded as the barometric altitude.
 
-* Filters: :class:`uav_agent.tracking.Track` with "ukf", "ekf" and "kf", the default
+* Filters: :func:`uav_agent.tracking.make_tracker` with "ukf", "ekf" and "kf" (one
+  tracker per filter, fed the same fixes or reports), the default
   process noise of :class:`uav_agent.tracking.TrackingConfig`, measurement noise set to
   the simulated one (plus the CPR quantisation variance on the ADS-B path), gating off
   unless ``--gate-probability`` is given (so that the comparison is of filters, not gates).
@@ -36,7 +38,7 @@ so it cannot be a combined RMSE. What is done here instead, all of it stated:
   RMSE over all seeds and all samples that have an estimate; x is east (the paper's
   "longitude error"), y is north ("latitude error"), xy is ``sqrt(mean(ex^2 + ey^2))``.
 
-Run ``python -m uav_agent.filters_experiment --help``.
+Run ``uavsim filters --help`` (or ``python -m scenarios.experiments.filters --help``).
 """
 
 from __future__ import annotations
@@ -51,13 +53,14 @@ from pathlib import Path
 from typing import Final
 
 import numpy as np
-import pymap3d
-import pyModeS
 from numpy.typing import NDArray
-from pyModeS.position import _cpr
 
+from broadcaster.frames import TransmittedState, encode_frame
+from broadcaster.geo import GeoOrigin
+from broadcaster.schedule import FrameKind
 from uav_agent.motion import CT_POSITION_INDEX, ct_transition
-from uav_agent.tracking import FILTER_NAMES, Track, TrackingConfig
+from uav_agent.reception import PositionReport, Receiver
+from uav_agent.tracking import FILTER_NAMES, TrackingConfig, make_tracker
 
 __all__ = [
     "PAPER_TABLE_1",
@@ -77,10 +80,10 @@ logger = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 
 PATHS: Final = ("plain", "adsb")
-FT_PER_M: Final = 1.0 / 0.3048
+NAMES: Final = tuple(name.value for name in FILTER_NAMES)  # "ukf", "ekf", "kf"
 EXPERIMENT_ICAO: Final = 0x4840D6
+EXPERIMENT_CALLSIGN: Final = "EXP51"
 ALTITUDE_SIGMA_M: Final = 5.0
-CPR_MAX_PAIR_AGE_S: Final = 10.0
 # Airborne CPR: latitude steps of 360/60/2^17 deg (even) are ~5.1 m; a decoded
 # position lies within half a step, i.e. uniform with variance step^2/12 per axis.
 CPR_QUANTISATION_VAR_M2: Final = (360.0 / 60.0 / 2**17 * 111_320.0) ** 2 / 12.0
@@ -137,53 +140,33 @@ def adsb_fixes(
     *,
     origin: tuple[float, float, float],
     icao: int = EXPERIMENT_ICAO,
+    dt_s: float = 1.0,
 ) -> FloatArray:
-    """Send ENU positions (n, 3) through DF17 frames and pyModeS; return decoded ENU (n, 3).
+    """Send positions (n, 3) through DF17 frames and a Receiver; return the reports (n, 3).
 
-    Frame ``k`` is even for even ``k`` and odd otherwise. A row is NaN where no position
-    could be resolved (the first frame, or a pair pyModeS refuses).
+    Frame ``k`` is even for even ``k`` and odd otherwise, heard at ``k * dt_s``. A row is
+    NaN where the receiver gave no position report (the first frame waits for its CPR
+    partner; a frame it rejects).
 
     Args:
-        positions_m: ENU positions (n, 3), m, one per frame.
-        origin: ENU origin (lat_deg, lon_deg, h_m).
+        positions_m: (x east, y north) in the origin's tangent plane and altitude (n, 3), m.
+        origin: (lat_deg, lon_deg, h_m) of the tangent plane.
         icao: the 24-bit address put in the frames.
+        dt_s: time between frames, s.
     """
-    from broadcaster.adsb import encode_airborne_position
-
-    lat0, lon0, h0 = origin
-    lat, lon, h = pymap3d.enu2geodetic(
-        positions_m[:, 0], positions_m[:, 1], positions_m[:, 2], lat0, lon0, h0
-    )
+    geo = GeoOrigin(*origin)
+    receiver = Receiver(geo)
     decoded = np.full(positions_m.shape, np.nan)
-    last: dict[int, tuple[int, int, int]] = {}  # cpr_format -> (index, yz, xz)
-    ref: tuple[float, float] | None = None
-    for k in range(len(positions_m)):
-        frame = encode_airborne_position(
-            icao, float(lat[k]), float(lon[k]), float(h[k]) * FT_PER_M, odd=k % 2 == 1
-        )
-        msg = pyModeS.decode(frame.hex())
-        if not msg.get("crc_valid", False):
-            logger.warning("frame %d failed its CRC check", k)
-            continue
-        fmt, yz, xz = int(msg["cpr_format"]), int(msg["cpr_lat"]), int(msg["cpr_lon"])
-        last[fmt] = (k, yz, xz)
-        position: tuple[float, float] | None
-        if ref is not None:
-            position = _cpr.airborne_position_with_ref(fmt, yz, xz, ref[0], ref[1])
-        elif 0 in last and 1 in last and abs(last[0][0] - last[1][0]) <= CPR_MAX_PAIR_AGE_S:
-            even, odd = last[0], last[1]
-            position = _cpr.airborne_position_pair(
-                even[1], even[2], odd[1], odd[2], even_is_newer=fmt == 0
-            )
-        else:
-            position = None
-        if position is None:
-            continue
-        ref = position
-        e, n, u = pymap3d.geodetic2enu(
-            position[0], position[1], float(msg["altitude"]) / FT_PER_M, lat0, lon0, h0
-        )
-        decoded[k] = (e, n, u)
+    for k, (x_m, y_m, alt_m) in enumerate(positions_m.tolist()):
+        kind = FrameKind.POSITION_ODD if k % 2 == 1 else FrameKind.POSITION_EVEN
+        state = TransmittedState(x_m, y_m, alt_m, 0.0, 0.0, 0.0)
+        frame = encode_frame(kind, icao, EXPERIMENT_CALLSIGN, state, geo)
+        report = receiver.receive(frame, k * dt_s)
+        if isinstance(report, PositionReport):
+            decoded[k] = (report.x_m, report.y_m, report.alt_m)
+    rejected = receiver.stats.rejected
+    if rejected:
+        logger.warning("the receiver rejected %d frames: %s", sum(rejected.values()), rejected)
     return decoded
 
 
@@ -239,24 +222,26 @@ def rmse_m(err_m: FloatArray) -> tuple[float, float, float]:
 def _run_filter(
     filter_name: str, times_s: FloatArray, fixes_m: FloatArray, cfg: TrackingConfig
 ) -> tuple[FloatArray, FloatArray, int]:
-    """Filtered and 1-s-predicted horizontal positions (n, 2) and the gate rejections."""
+    """Filtered and 1-s-predicted horizontal positions (n, 2) and the gate rejections.
+
+    One tracker per run; a row of ``fixes_m`` that is not finite is a sample without a
+    fix (the tracker coasts).
+    """
     n = len(times_s)
     filtered = np.full((n, 2), np.nan)
     predicted = np.full((n, 2), np.nan)
-    track: Track | None = None
+    tracker = make_tracker(filter_name, config=cfg)
+    icao = EXPERIMENT_ICAO
     rejected = 0
     for k in range(n):
         t_s = float(times_s[k])
         fix = fixes_m[k]
-        if track is not None:
-            predicted[k] = track.predict_at(t_s).p_m[:2]
-        if np.all(np.isfinite(fix)):
-            if track is None:
-                track = Track(t_s, fix, filter_name=filter_name, config=cfg)
-            elif not track.update_position(t_s, fix):
-                rejected += 1
-        if track is not None:
-            filtered[k] = track.predict_at(t_s).p_m[:2]
+        if icao in tracker:
+            predicted[k] = tracker.tracks[icao].predict_at(t_s).p_m[:2]
+        if np.all(np.isfinite(fix)) and not tracker.update_position(icao, t_s, fix):
+            rejected += 1
+        if icao in tracker:
+            filtered[k] = tracker.tracks[icao].predict_at(t_s).p_m[:2]
     return filtered, predicted, rejected
 
 
@@ -319,19 +304,19 @@ def run_experiment(
             gate_probability=gate_probability,
         )
         fix_err = np.empty((seeds, n_samples, 2))
-        filtered_err = {name: np.empty((seeds, n_samples, 2)) for name in FILTER_NAMES}
-        predicted_err = {name: np.empty((seeds, n_samples, 2)) for name in FILTER_NAMES}
-        rejected = dict.fromkeys(FILTER_NAMES, 0)
+        filtered_err = {name: np.empty((seeds, n_samples, 2)) for name in NAMES}
+        predicted_err = {name: np.empty((seeds, n_samples, 2)) for name in NAMES}
+        rejected = dict.fromkeys(NAMES, 0)
         estimates0: dict[str, FloatArray] = {}
         fixes0 = np.empty((n_samples, 2))
         for seed in range(seeds):
             rng = np.random.default_rng(seed)
             noisy = truth_p + rng.normal(0.0, 1.0, truth_p.shape) * sigma
-            fixes = noisy if path == "plain" else adsb_fixes(noisy, origin=origin)
+            fixes = noisy if path == "plain" else adsb_fixes(noisy, origin=origin, dt_s=dt_s)
             fix_err[seed] = fixes[:, :2] - truth_p[:, :2]
             if seed == 0:
                 fixes0 = fixes[:, :2].copy()
-            for name in FILTER_NAMES:
+            for name in NAMES:
                 filtered, predicted, n_rejected = _run_filter(name, times_s, fixes, cfg)
                 filtered_err[name][seed] = filtered - truth_p[:, :2]
                 predicted_err[name][seed] = predicted - truth_p[:, :2]
@@ -361,7 +346,8 @@ def run_experiment(
 
 def _per_seed_xy_rmse(err_m: FloatArray) -> FloatArray:
     sq = err_m[..., 0] ** 2 + err_m[..., 1] ** 2
-    return np.sqrt(np.nanmean(sq, axis=1))
+    out: FloatArray = np.sqrt(np.nanmean(sq, axis=1))
+    return out
 
 
 def format_report(result: ExperimentResult) -> str:
@@ -378,7 +364,8 @@ def format_report(result: ExperimentResult) -> str:
     for path, res in result.paths.items():
         lines += [
             "",
-            f"path: {path}" + (" (ENU -> DF17 -> pyModeS -> CPR -> ENU)" if path == "adsb" else ""),
+            f"path: {path}"
+            + (" (ENU -> DF17 -> Receiver: pyModeS, CPR -> ENU)" if path == "adsb" else ""),
             f"{'estimate':<16}{'filter':<8}{'RMSE x (m)':>12}{'RMSE y (m)':>12}{'RMSE xy (m)':>13}",
         ]
         rx, ry, rxy = rmse_m(res.fix_err_m)
@@ -387,7 +374,7 @@ def format_report(result: ExperimentResult) -> str:
             ("filtered", res.filtered_err_m),
             ("1-s prediction", res.predicted_err_m),
         ):
-            for name in FILTER_NAMES:
+            for name in NAMES:
                 rx, ry, rxy = rmse_m(errs[name])
                 lines.append(f"{label:<16}{name.upper():<8}{rx:>12.2f}{ry:>12.2f}{rxy:>13.2f}")
         for label, errs in (

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uav_agent.filters_experiment import (
+from scenarios.experiments.filters import (
     PAPER_TABLE_1,
     adsb_fixes,
     main,
