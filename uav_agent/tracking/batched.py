@@ -2,9 +2,10 @@
 
 Pure core: no Zenoh, no clock, no I/O; every call takes the simulated time ``t_s``.
 
-Why: one filterpy ``UnscentedKalmanFilter`` predict + update costs 150-650 us of Python
-per track (a Python call per sigma point, small-matrix numpy calls), and importing filterpy
-costs about 0.6 s and 70 MB per process (it pulls scipy). Here one tick predicts and
+Why: one filterpy ``UnscentedKalmanFilter`` predict + update costs hundreds of
+microseconds of Python per track (a Python call per sigma point, small-matrix numpy
+calls), and importing filterpy pulls scipy into every process (BENCHMARKS.md has the
+figures). Here one tick predicts and
 updates every track that has a measurement in a handful of numpy calls over arrays of
 shape (tracks, 15, 7), so the cost of an agent's tracking grows slowly with the number
 of tracks. Importing this module imports numpy, :mod:`uav_agent.motion` and

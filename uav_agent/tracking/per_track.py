@@ -79,8 +79,8 @@ FloatArray = NDArray[np.float64]
 def _filterpy_kalman() -> Any:
     """``filterpy.kalman``, imported when the first filterpy filter is built.
 
-    Importing it pulls scipy (~0.6 s and ~70 MB per process), which an agent on the
-    "ukf-batched" tracker never needs.
+    Importing it pulls scipy (time and memory per process, see BENCHMARKS.md), which an
+    agent on the "ukf-batched" tracker never needs.
     """
     import filterpy.kalman
 
