@@ -27,6 +27,9 @@ ZENOH_SHELLS = {
     "uav_agent.process": "the agent process",
     "traffic_gen.process": "the traffic-generator process",
     "scenarios.runner": "the runner: the run's Zenoh router, recorder and launcher",
+    "scenarios.feed": "the feed server process (`uavsim feed`, `uavsim run --feed`)",
+    "scenarios.ingest": "`uavsim ingest`: a receiver or a recording onto a run's keys",
+    "scenarios.replay": "`uavsim replay`: a finished run back onto the air",
 }
 ZENOH_PACKAGES = ("broadcaster.bus",)
 

@@ -54,7 +54,7 @@ import re
 from dataclasses import dataclass, field
 
 import pyModeS
-from pyModeS.position._cpr import airborne_position_pair, airborne_position_with_ref
+from pyModeS.position import airborne_position_pair, airborne_position_with_ref
 
 from broadcaster.crc import crc_ok
 
