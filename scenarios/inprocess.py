@@ -17,6 +17,7 @@ from typing import Any
 
 from traffic_gen.process import traffic_core_from_scenario
 from uav_agent.core import AgentCore
+from uav_agent.events import Resolution
 from uav_agent.process import agent_config_from_scenario
 
 
@@ -52,10 +53,10 @@ def run_in_process(scenario: dict[str, Any]) -> InProcessResult:
             out = agent.step(t_s)
             sent += [(agent.config.icao, f.frame, f.seq, f.t_sent_s, f.tile) for f in out.frames]
             strategies[agent.config.id] += [
-                e["strategy"] for e in out.events if e["kind"] == "resolution"
+                str(e.strategy) for e in out.events if isinstance(e, Resolution)
             ]
             positions.append(
-                (agent.config.id, "uav", out.truth["x_m"], out.truth["y_m"], out.truth["alt_m"])
+                (agent.config.id, "uav", out.truth.x_m, out.truth.y_m, out.truth.alt_m)
             )
         if traffic is not None:
             frames, intruders = traffic.step(t_s)

@@ -32,7 +32,20 @@ from broadcaster.frames import TransmittedState, encode_frame
 from broadcaster.geo import GeoOrigin
 from broadcaster.schedule import SquitterSchedule
 from broadcaster.tiles import WIDE, tile_of, tiles_within
-from uav_agent.guidance import Guidance, GuidanceConfig, Intruder
+from uav_agent.detection import ConflictInfo
+from uav_agent.events import (
+    Arrived,
+    ConflictCleared,
+    ConflictDetected,
+    Event,
+    OwnTruth,
+    Resolution,
+    Resume,
+    TrackDropped,
+    TrackRecord,
+    TrackStarted,
+)
+from uav_agent.guidance import Guidance, GuidanceConfig, Intruder, Mode
 from uav_agent.kinematics import Limits, UavState, heading_of, step_toward
 from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
 from uav_agent.tracking import Tracker
@@ -78,11 +91,13 @@ class OutFrame:
 
 @dataclass
 class StepOutput:
+    """What one tick produced: frames to send, the own truth, events, track records."""
+
     t_s: float
     frames: list[OutFrame]
-    truth: dict[str, Any]
-    events: list[dict[str, Any]]
-    tracks: list[dict[str, Any]] = field(default_factory=list)
+    truth: OwnTruth
+    events: list[Event]
+    tracks: list[TrackRecord] = field(default_factory=list)
 
 
 @dataclass
@@ -124,7 +139,7 @@ class AgentCore:
         self._seq = 0
         self._inbox: list[_Heard] = []
         self._known: set[int] = set()
-        self._in_conflict: dict[int, dict[str, Any]] = {}
+        self._in_conflict: dict[int, ConflictDetected] = {}
         self._next_track_record_s = 0.0
         self._arrival_radius_m = config.arrival_radius_m or max(
             50.0, 2.0 * config.speed_mps * config.step_s
@@ -167,30 +182,21 @@ class AgentCore:
     # ------------------------------------------------------------------ tick
     def step(self, t_s: float) -> StepOutput:
         """Run tick `self.step_index` at simulated time t_s; the own state moves on one step."""
-        events: list[dict[str, Any]] = []
+        events: list[Event] = []
         self._ingest(t_s, events)
         for icao in self.tracker.drop_stale(t_s):
             self.receiver.forget(icao)
             self._known.discard(icao)
             if self._in_conflict.pop(icao, None) is not None:
-                events.append({"kind": "conflict_cleared", "intruder": f"{icao:06X}"})
-            events.append({"kind": "track_dropped", "icao": f"{icao:06X}"})
+                events.append(ConflictCleared(icao))
+            events.append(TrackDropped(icao))
 
         states = self.tracker.straight_states(t_s)
-        tracks_out: list[dict[str, Any]] = []
+        tracks_out: list[TrackRecord] = []
         if t_s >= self._next_track_record_s - 1e-9:
             self._next_track_record_s = t_s + self.config.track_record_interval_s
             for icao, (p, v) in sorted(states.items()):
-                tracks_out.append(
-                    {
-                        "target_icao": f"{icao:06X}",
-                        "x_m": p[0],
-                        "y_m": p[1],
-                        "alt_m": p[2],
-                        "vx_mps": v[0],
-                        "vy_mps": v[1],
-                    }
-                )
+                tracks_out.append(TrackRecord(icao, p[0], p[1], p[2], v[0], v[1]))
 
         state = self.state
         frames: list[OutFrame] = []
@@ -212,16 +218,15 @@ class AgentCore:
             if decision.advisory is not None:
                 adv = decision.advisory
                 events.append(
-                    {
-                        "kind": "resolution",
-                        "strategy": adv.strategy,
-                        "dv_mps": round(float(adv.dv_mps), 6),
-                        "dheading_deg": round(math.degrees(float(adv.dheading_rad)), 6),
-                        "intruders": sorted(f"{c.icao:06X}" for c in decision.conflicts),
-                    }
+                    Resolution(
+                        adv.strategy,
+                        adv.dv_mps,
+                        adv.dheading_rad,
+                        tuple(c.icao for c in decision.conflicts),
+                    )
                 )
             if decision.resumed:
-                events.append({"kind": "resume"})
+                events.append(Resume())
             frames = self._transmit(t_s)
             vx, vy = decision.v_cmd_mps
             self.state = step_toward(
@@ -234,24 +239,24 @@ class AgentCore:
             gx, gy = self.config.goal_m
             if math.hypot(self.state.x_m - gx, self.state.y_m - gy) <= self._arrival_radius_m:
                 self.arrived = True
-                events.append({"kind": "arrived"})
+                events.append(Arrived())
         else:
             self.state = UavState(
                 t_s + self.config.step_s, state.x_m, state.y_m, state.alt_m, 0.0, state.track_rad
             )
 
-        truth = {
-            "x_m": state.x_m,
-            "y_m": state.y_m,
-            "alt_m": state.alt_m,
-            "vx_mps": state.vx_mps,
-            "vy_mps": state.vy_mps,
-            "vz_mps": state.vz_mps,
-            "heading_deg": math.degrees(state.track_rad),
-            "speed_mps": state.speed_mps,
-            "mode": self.guidance.mode,
-            "arrived": self.arrived,
-        }
+        truth = OwnTruth(
+            x_m=state.x_m,
+            y_m=state.y_m,
+            alt_m=state.alt_m,
+            vx_mps=state.vx_mps,
+            vy_mps=state.vy_mps,
+            vz_mps=state.vz_mps,
+            heading_deg=math.degrees(state.track_rad),
+            speed_mps=state.speed_mps,
+            mode=self.guidance.mode,
+            arrived=self.arrived,
+        )
         self.step_index += 1
         self._listening = tiles_within(
             self.state.x_m, self.state.y_m, self.config.surveillance_range_m
@@ -276,7 +281,7 @@ class AgentCore:
         }
 
     # ---------------------------------------------------------------- helpers
-    def _ingest(self, t_s: float, events: list[dict[str, Any]]) -> None:
+    def _ingest(self, t_s: float, events: list[Event]) -> None:
         # Where the own ship is and its protected zone: the receiver's ghost test.
         self.receiver.set_own_ship(
             OwnShip(
@@ -301,7 +306,7 @@ class AgentCore:
                 )
                 if report.icao not in self._known and report.icao in self.tracker:
                     self._known.add(report.icao)
-                    events.append({"kind": "track_started", "icao": f"{report.icao:06X}"})
+                    events.append(TrackStarted(report.icao))
             elif isinstance(report, VelocityReport):
                 self.tracker.update_velocity(
                     report.icao, report.t_s, (report.vx_mps, report.vy_mps, report.vz_mps)
@@ -309,26 +314,22 @@ class AgentCore:
         for heard in held:
             heapq.heappush(self._inbox, heard)
 
-    def _conflict_events(self, t_s: float, conflicts: Any, events: list[dict[str, Any]]) -> None:
+    def _conflict_events(
+        self, t_s: float, conflicts: tuple[ConflictInfo, ...], events: list[Event]
+    ) -> None:
         now = {c.icao: c for c in conflicts}
         for icao, c in sorted(now.items()):
             if icao not in self._in_conflict:
-                info = {
-                    "kind": "conflict_detected",
-                    "intruder": f"{icao:06X}",
-                    "t_cpa_s": round(t_s + c.t_cpa_s, 6),
-                    "miss_m": round(c.miss_m, 3),
-                    "los": bool(c.los),
-                }
+                info = ConflictDetected(icao, t_s + c.t_cpa_s, c.miss_m, bool(c.los))
                 self._in_conflict[icao] = info
                 events.append(info)
         # A conflict is cleared when the UAV is back on its direct course with
         # no conflict (during a resolution the own command is conflict-free by
         # construction, which does not mean the intruder is gone).
-        if self.guidance.mode == "direct":
+        if self.guidance.mode == Mode.DIRECT:
             for icao in sorted(set(self._in_conflict) - set(now)):
                 del self._in_conflict[icao]
-                events.append({"kind": "conflict_cleared", "intruder": f"{icao:06X}"})
+                events.append(ConflictCleared(icao))
 
     def _transmit(self, t_s: float) -> list[OutFrame]:
         state = self.state

@@ -2,18 +2,22 @@
 
 Two modes, as in the paper (section 4): `direct` (the velocity command points at
 the goal at cruise speed) and `resolving` (the velocity command is the
-resolution advisory, fixed in space). The rules:
+resolution advisory, fixed in space). The guidance decides *when*; what to fly
+instead is the resolution method's (`uav_agent.resolution`, chosen by
+`GuidanceConfig.method`), and which intruders are in conflict the detector's
+(`uav_agent.detection`). The rules:
 
-- In `direct`, every tick the own velocity is tested against each track's
-  predicted state (VO cone with the protected radius R and the look-ahead; the
-  vertical test drops intruders that stay vertically separated). A conflict
-  triggers `resolve(...)` with the resolution margin, and the mode becomes
-  `resolving`.
+- In `direct`, every tick the detector tests the direct-to-goal velocity
+  against every track's predicted state (VO cone with the protected radius R
+  and the look-ahead, plus the vertical window). A conflict asks the resolver
+  for an advisory, and the mode becomes `resolving` (an advisory of strategy
+  "none" keeps the command and the mode).
 - In `resolving`, the advisory velocity is re-tested every tick with radius R;
   a new or changed conflict re-resolves from the current command.
 - Escalation: a conflict that returns during a resolution, against an
-  intruder the advisory was for, is resolved with the next strategy in the
-  priority order (see `_priority`).
+  intruder the advisory was for, is passed to the resolver as a failed
+  advisory (`escalate_from`, its strategy); the paper's method then starts at
+  the next strategy in its priority order.
 - Hysteresis: the UAV returns to `direct` only when every intruder it
   resolved against is past its closest approach (the paper: hold the
   resolution until the conflict is over, then fly direct to the goal), the
@@ -35,20 +39,41 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 
-from uav_agent.resolution import Advisory, resolve
-from uav_agent.vo import detect, detect_many, vertical_conflict
+from uav_agent.detection import ConflictInfo, Detector, DetectorConfig, Intruder, IntruderSet
+from uav_agent.resolution import (
+    Advisory,
+    Cost,
+    ResolutionMethod,
+    Resolver,
+    ResolverConfig,
+    Strategy,
+    make_resolver,
+)
 
-__all__ = ["Decision", "Guidance", "GuidanceConfig", "Intruder"]
+__all__ = ["ConflictInfo", "Decision", "Guidance", "GuidanceConfig", "Intruder", "Mode"]
 
-RIGHT_TURN_ALLOWANCE = 1.5
+
+class Mode(StrEnum):
+    """What the velocity command is: direct to the goal, or a resolution advisory."""
+
+    DIRECT = "direct"
+    RESOLVING = "resolving"
 
 
 @dataclass(frozen=True)
 class GuidanceConfig:
+    """Separation, detection and resolution parameters of one UAV's guidance.
+
+    ``radius_m``, ``vertical_m`` and ``lookahead_s`` configure the detector; the rest
+    (with ``radius_m`` and ``lookahead_s``) the resolution method ``method``; ``hold_s``
+    is the shortest time an advisory is held before a resume.
+    """
+
     radius_m: float = 10_000.0
     vertical_m: float = 304.8
     lookahead_s: float = 300.0
@@ -56,29 +81,31 @@ class GuidanceConfig:
     dheading_max_rad: float = math.pi / 4
     k1: float = 0.4
     k2: float = 0.6
-    cost: str = "paper"
+    cost: Cost = Cost.PAPER
     margin: float = 1.1
-    priority: tuple[str, ...] = ("speed", "heading", "compound")
+    priority: tuple[Strategy, ...] = (Strategy.SPEED, Strategy.HEADING, Strategy.COMPOUND)
     hold_s: float = 10.0
+    method: ResolutionMethod = ResolutionMethod.PAPER
 
+    def detector_config(self) -> DetectorConfig:
+        """The detector's part of this config."""
+        return DetectorConfig(
+            radius_m=self.radius_m, vertical_sep_m=self.vertical_m, lookahead_s=self.lookahead_s
+        )
 
-@dataclass(frozen=True)
-class Intruder:
-    """An intruder as the agent believes it to be (from its track), at the decision time."""
-
-    icao: int
-    p_m: tuple[float, float]
-    v_mps: tuple[float, float]
-    alt_m: float
-    vz_mps: float
-
-
-@dataclass(frozen=True)
-class ConflictInfo:
-    icao: int
-    t_cpa_s: float  # relative to the decision time
-    miss_m: float
-    los: bool
+    def resolver_config(self) -> ResolverConfig:
+        """The resolution method's part of this config."""
+        return ResolverConfig(
+            radius_m=self.radius_m,
+            lookahead_s=self.lookahead_s,
+            dv_max_mps=self.dv_max_mps,
+            dheading_max_rad=self.dheading_max_rad,
+            k1=self.k1,
+            k2=self.k2,
+            cost=self.cost,
+            margin=self.margin,
+            priority=self.priority,
+        )
 
 
 @dataclass(frozen=True)
@@ -86,7 +113,7 @@ class Decision:
     """The velocity to fly and what changed this tick."""
 
     v_cmd_mps: tuple[float, float]
-    mode: str
+    mode: Mode
     conflicts: tuple[ConflictInfo, ...]
     advisory: Advisory | None = None  # set when a new resolution was made this tick
     resumed: bool = False  # set when the UAV went back to direct this tick
@@ -94,59 +121,21 @@ class Decision:
 
 @dataclass
 class Guidance:
+    """The guidance state machine of one UAV (see the module docstring)."""
+
     config: GuidanceConfig
     cruise_speed_mps: float
-    mode: str = "direct"
+    mode: Mode = Mode.DIRECT
     _v_cmd_mps: tuple[float, float] = (0.0, 0.0)
     _since_s: float = -math.inf
     _resolved_for: frozenset[int] = field(default_factory=frozenset)
-    _last_strategy: str = "none"
+    _last_strategy: Strategy = Strategy.NONE
+    _detector: Detector = field(init=False, repr=False)
+    _resolver: Resolver = field(init=False, repr=False)
 
-    def conflicts(
-        self,
-        p_own_m: tuple[float, float],
-        v_own_mps: tuple[float, float],
-        alt_own_m: float,
-        vz_own_mps: float,
-        intruders: Sequence[Intruder],
-        *,
-        radius_m: float,
-    ) -> list[ConflictInfo]:
-        """The intruders in conflict with this own velocity, horizontally and vertically."""
-        if not intruders:
-            return []
-        p_own = np.asarray(p_own_m, dtype=float)
-        v_own = np.asarray(v_own_mps, dtype=float)
-        p_int = np.array([i.p_m for i in intruders], dtype=float)
-        v_int = np.array([i.v_mps for i in intruders], dtype=float)
-        found = detect_many(
-            p_own, v_own, p_int, v_int, radius_m=radius_m, lookahead_s=self.config.lookahead_s
-        )
-        conflicts = []
-        for k in np.flatnonzero(found.conflict).tolist():
-            intruder = intruders[k]
-            if found.los[k] and float((p_int[k] - p_own) @ (v_int[k] - v_own)) >= 0.0:
-                continue  # inside the radius but already opening: flying on is the cure
-            t_in = max(float(found.t_in_s[k]), 0.0)
-            t_out = max(float(found.t_out_s[k]), t_in)
-            if not vertical_conflict(
-                alt_own_m,
-                vz_own_mps,
-                intruder.alt_m,
-                intruder.vz_mps,
-                vertical_sep_m=self.config.vertical_m,
-                t_window_s=(t_in, t_out),
-            ):
-                continue
-            conflicts.append(
-                ConflictInfo(
-                    intruder.icao,
-                    float(found.t_cpa_s[k]),
-                    float(found.miss_m[k]),
-                    bool(found.los[k]),
-                )
-            )
-        return conflicts
+    def __post_init__(self) -> None:
+        self._detector = Detector(self.config.detector_config())
+        self._resolver = make_resolver(self.config.method, self.config.resolver_config())
 
     def decide(
         self,
@@ -158,7 +147,10 @@ class Guidance:
         goal_m: tuple[float, float],
         intruders: Sequence[Intruder],
     ) -> Decision:
+        """The velocity command at time ``t_s`` for own at ``p_own_m`` with these intruders."""
         cfg = self.config
+        detect = self._detector.detect
+        intr = IntruderSet.of(intruders)
         to_goal = (goal_m[0] - p_own_m[0], goal_m[1] - p_own_m[1])
         dist = math.hypot(*to_goal)
         v_direct = (
@@ -166,56 +158,32 @@ class Guidance:
             if dist > 0
             else (0.0, 0.0)
         )
-        if self.mode == "direct":
-            conflicts = self.conflicts(
-                p_own_m, v_direct, alt_own_m, vz_own_mps, intruders, radius_m=cfg.radius_m
-            )
+        if self.mode == Mode.DIRECT:
+            conflicts = detect(p_own_m, v_direct, alt_own_m, vz_own_mps, intr)
             if not conflicts:
-                return Decision(v_direct, "direct", ())
-            return self._resolve(t_s, p_own_m, v_direct, conflicts, intruders)
+                return Decision(v_direct, Mode.DIRECT, ())
+            return self._resolve(t_s, p_own_m, v_direct, conflicts, intr)
 
         # resolving
-        conflicts = self.conflicts(
-            p_own_m, self._v_cmd_mps, alt_own_m, vz_own_mps, intruders, radius_m=cfg.radius_m
-        )
+        conflicts = detect(p_own_m, self._v_cmd_mps, alt_own_m, vz_own_mps, intr)
         if conflicts:
-            return self._resolve(t_s, p_own_m, self._v_cmd_mps, conflicts, intruders)
+            return self._resolve(t_s, p_own_m, self._v_cmd_mps, conflicts, intr)
         if (
             t_s - self._since_s >= cfg.hold_s
             and self._passed(p_own_m, intruders)
-            and not self.conflicts(
+            and not detect(
                 p_own_m,
                 v_direct,
                 alt_own_m,
                 vz_own_mps,
-                intruders,
+                intr,
                 radius_m=cfg.radius_m * cfg.margin,
             )
         ):
-            self.mode = "direct"
+            self.mode = Mode.DIRECT
             self._resolved_for = frozenset()
-            return Decision(v_direct, "direct", (), resumed=True)
-        return Decision(self._v_cmd_mps, "resolving", ())
-
-    def _priority(self, in_conflict: set[int]) -> tuple[str, ...]:
-        """The strategies to try: the configured order, escalated on a failed advisory.
-
-        A conflict that comes back during a resolution, against an intruder the
-        advisory was for, means the intruder manoeuvred too (two cooperating
-        UAVs resolving against each other). Trying the same kind of manoeuvre
-        again is how two UAVs on near-parallel tracks end up slowing down
-        together for ever; so the next advisory starts at the next strategy in
-        the priority order (speed -> heading -> compound), which, with right
-        turns preferred, breaks the symmetry.
-        """
-        order = self.config.priority
-        if self.mode != "resolving" or not (in_conflict & self._resolved_for):
-            return order
-        if self._last_strategy in order:
-            escalated = order[order.index(self._last_strategy) + 1 :]
-            if escalated:
-                return escalated
-        return order
+            return Decision(v_direct, Mode.DIRECT, (), resumed=True)
+        return Decision(self._v_cmd_mps, Mode.RESOLVING, ())
 
     def _passed(self, p_own_m: tuple[float, float], intruders: Sequence[Intruder]) -> bool:
         """Every intruder this resolution was for is gone or past its closest approach."""
@@ -232,89 +200,31 @@ class Guidance:
         t_s: float,
         p_own_m: tuple[float, float],
         v_from_mps: tuple[float, float],
-        conflicts: list[ConflictInfo],
-        intruders: Sequence[Intruder],
+        conflicts: tuple[ConflictInfo, ...],
+        intruders: IntruderSet,
     ) -> Decision:
-        cfg = self.config
         in_conflict = {c.icao for c in conflicts}
-        # The look-ahead decides *when* to act, not how far: cones truncated at the
-        # look-ahead would accept a manoeuvre that merely pushes the entry time past
-        # it (a few tenths of a m/s of slowing), to be redone next tick. So resolve
-        # against the whole cones of every intruder that could come within reach
-        # during the look-ahead.
-        speed_bound = math.hypot(*v_from_mps) + cfg.dv_max_mps
-        relevant = [
-            i
-            for i in intruders
-            if math.hypot(i.p_m[0] - p_own_m[0], i.p_m[1] - p_own_m[1])
-            < cfg.radius_m * cfg.margin + (speed_bound + math.hypot(*i.v_mps)) * cfg.lookahead_s
-        ]
-        advisory = resolve(
-            np.asarray(p_own_m, dtype=float),
-            np.asarray(v_from_mps, dtype=float),
-            [(np.asarray(i.p_m, dtype=float), np.asarray(i.v_mps, dtype=float)) for i in relevant],
-            radius_m=cfg.radius_m,
-            dv_max_mps=cfg.dv_max_mps,
-            dheading_max_rad=cfg.dheading_max_rad,
-            k1=cfg.k1,
-            k2=cfg.k2,
-            cost=cfg.cost,
-            margin=cfg.margin,
-            lookahead_s=math.inf,
-            priority=self._priority(in_conflict),
+        # escalation: a conflict back during a resolution against an intruder it was for
+        failed = self.mode == Mode.RESOLVING and bool(in_conflict & self._resolved_for)
+        advisory = self._resolver.resolve(
+            np.asarray(p_own_m, dtype=np.float64),
+            np.asarray(v_from_mps, dtype=np.float64),
+            intruders,
+            conflicts,
+            escalate_from=self._last_strategy if failed else None,
         )
-        if advisory.strategy == "heading" and advisory.dheading_rad < 0.0:
-            advisory = self._prefer_right(p_own_m, v_from_mps, advisory, relevant)
-        if advisory.strategy == "none":
+        if advisory.strategy == Strategy.NONE:
             # Conflict at R but not at R * margin cannot happen for the same
             # velocity; keep flying what we fly.
-            return Decision(v_from_mps, self.mode, tuple(conflicts))
+            return Decision(v_from_mps, self.mode, conflicts)
         v_new = (float(advisory.v_new_mps[0]), float(advisory.v_new_mps[1]))
         self._resolved_for = (
-            self._resolved_for | in_conflict if self.mode == "resolving" else frozenset(in_conflict)
+            self._resolved_for | in_conflict
+            if self.mode == Mode.RESOLVING
+            else frozenset(in_conflict)
         )
-        self.mode = "resolving"
+        self.mode = Mode.RESOLVING
         self._v_cmd_mps = v_new
         self._since_s = t_s
         self._last_strategy = advisory.strategy
-        return Decision(v_new, "resolving", tuple(conflicts), advisory=advisory)
-
-    def _prefer_right(
-        self,
-        p_own_m: tuple[float, float],
-        v_from_mps: tuple[float, float],
-        advisory: Advisory,
-        intruders: Sequence[Intruder],
-    ) -> Advisory:
-        """The rules of the air: turn right unless the left turn is much smaller.
-
-        In a near head-on both UAVs find a left and a right turn of almost the same
-        size; tracking noise decides which is smaller, and if one picks left and
-        the other right they turn toward the same side and stay in conflict. A
-        right turn up to `RIGHT_TURN_ALLOWANCE` times the left one (plus 2 deg)
-        is taken instead, when it clears every cone.
-        """
-        cfg = self.config
-        speed = math.hypot(*v_from_mps)
-        heading = math.atan2(v_from_mps[0], v_from_mps[1])
-        left = abs(float(advisory.dheading_rad))
-        limit = min(RIGHT_TURN_ALLOWANCE * left + math.radians(2.0), cfg.dheading_max_rad)
-        p_own = np.asarray(p_own_m, dtype=float)
-        radius = cfg.radius_m * cfg.margin
-        for dh in np.linspace(0.0, limit, 721)[1:]:
-            v = np.array([speed * math.sin(heading + dh), speed * math.cos(heading + dh)])
-            if all(
-                detect(
-                    p_own,
-                    v,
-                    np.asarray(i.p_m, dtype=float),
-                    np.asarray(i.v_mps, dtype=float),
-                    radius_m=radius,
-                )
-                is None
-                for i in intruders
-            ):
-                tan_ratio = 1.0 if cfg.cost == "paper" else 1.0 / math.tan(cfg.dheading_max_rad)
-                cost = cfg.k2 * math.tan(dh) * tan_ratio
-                return replace(advisory, dheading_rad=float(dh), v_new_mps=v, cost=cost)
-        return advisory
+        return Decision(v_new, Mode.RESOLVING, conflicts, advisory=advisory)

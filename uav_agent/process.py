@@ -22,6 +22,7 @@ from broadcaster.zenoh_io import add_zenoh_args, config_from_args
 from uav_agent.core import AgentConfig, AgentCore
 from uav_agent.guidance import GuidanceConfig
 from uav_agent.kinematics import Limits
+from uav_agent.resolution import Cost, Strategy
 
 __all__ = ["AgentParticipant", "agent_config_from_scenario", "build_parser", "main", "run_agent"]
 
@@ -60,9 +61,9 @@ def agent_config_from_scenario(scenario: dict[str, Any], uav_id: str) -> AgentCo
             dheading_max_rad=math.radians(float(res["dheading_max_deg"])),
             k1=float(res["k1"]),
             k2=float(res["k2"]),
-            cost=str(res["cost"]),
+            cost=Cost(str(res["cost"])),
             margin=float(res["margin"]),
-            priority=tuple(res["priority"]),
+            priority=tuple(Strategy(p) for p in res["priority"]),
             hold_s=float(res["hold_s"]),
         ),
         limits=Limits(
@@ -106,12 +107,12 @@ class AgentParticipant:
     def tick(self, step: int, t_s: float) -> TickOutput:
         cfg = self.core.config
         out = self.core.step(t_s)
-        aircraft = {"id": cfg.id, "kind": "uav", "icao": f"{cfg.icao:06X}", **out.truth}
-        tracks = [{"observer": cfg.id, **t} for t in out.tracks]
+        aircraft = {"id": cfg.id, "kind": "uav", "icao": f"{cfg.icao:06X}", **out.truth.to_wire()}
+        tracks = [{"observer": cfg.id, **t.to_wire()} for t in out.tracks]
         return TickOutput(
             frames=[(cfg.icao, f.frame, f.t_sent_s, f.seq, f.tile) for f in out.frames],
             truth={"aircraft": [aircraft], "tracks": tracks},
-            events=[{"id": cfg.id, **e} for e in out.events],
+            events=[{"id": cfg.id, **e.to_wire()} for e in out.events],
             done=self.core.arrived,
         )
 

@@ -54,6 +54,7 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "Conflict",
     "Detections",
+    "cone_mask",
     "conflict_mask",
     "detect",
     "detect_3d",
@@ -144,10 +145,15 @@ def _vec2(name: str, value: ArrayLike) -> FloatArray:
     return arr
 
 
-def _mask(
+def cone_mask(
     D: FloatArray, v_rel: FloatArray, radius_m: float, lookahead_s: float
 ) -> tuple[BoolArray, BoolArray]:
-    """(conflict, los) for relative positions D and relative velocities v_rel (..., 2)."""
+    """(conflict, los) for relative positions D and relative velocities v_rel (..., 2).
+
+    The decision of :func:`detect_many` on relative quantities (``D = p_int - p_own``,
+    ``v_rel = v_own - v_int``, broadcast together), without argument checks: for callers
+    that already hold them, such as the resolution geometry.
+    """
     dx, dy = D[..., 0], D[..., 1]
     vx, vy = v_rel[..., 0], v_rel[..., 1]
     r2 = radius_m * radius_m
@@ -180,7 +186,7 @@ def conflict_mask(
     _check(radius_m, lookahead_s)
     D = _vec2("p_int_m", p_int_m) - _vec2("p_own_m", p_own_m)
     v_rel = _vec2("v_own_mps", v_own_mps) - _vec2("v_int_mps", v_int_mps)
-    return _mask(D, v_rel, radius_m, lookahead_s)[0]
+    return cone_mask(D, v_rel, radius_m, lookahead_s)[0]
 
 
 def detect_many(
@@ -212,7 +218,7 @@ def detect_many(
     D = _vec2("p_int_m", p_int_m) - _vec2("p_own_m", p_own_m)
     v_rel = _vec2("v_own_mps", v_own_mps) - _vec2("v_int_mps", v_int_mps)
     D, v_rel = np.broadcast_arrays(D, v_rel)
-    conflict, los = _mask(D, v_rel, radius_m, lookahead_s)
+    conflict, los = cone_mask(D, v_rel, radius_m, lookahead_s)
 
     dx, dy = D[..., 0], D[..., 1]
     vx, vy = v_rel[..., 0], v_rel[..., 1]

@@ -444,6 +444,6 @@ def test_an_agent_configured_with_ukf_batched_flies_as_with_ukf() -> None:
                     receiver.hear(f.frame, sender.config.icao, f.seq, f.t_sent_s, k)
                 log.append((out.events, out.tracks, out.truth))
         runs[name] = (log, west.stats(), east.stats())
-    kinds = [e["kind"] for events, _, _ in runs["ukf"][0] for e in events]
+    kinds = [e.kind for events, _, _ in runs["ukf"][0] for e in events]
     assert {"track_started", "conflict_detected", "resolution"} <= set(kinds)
     assert runs["ukf-batched"] == runs["ukf"]

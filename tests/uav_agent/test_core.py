@@ -42,12 +42,12 @@ def fly(cores: list[AgentCore], duration_s: float, step_s: float = 0.1):
         t = k * step_s
         outputs = [c.step(t) for c in cores]
         for sender, out in zip(cores, outputs, strict=True):
-            events[sender.config.id] += [(t, e) for e in out.events]
+            events[sender.config.id] += [(t, e.to_wire()) for e in out.events]
             for receiver in cores:
                 if receiver is not sender:
                     for f in out.frames:
                         receiver.hear(f.frame, sender.config.icao, f.seq, f.t_sent_s, k)
-        a, b = outputs[0].truth, outputs[1].truth
+        a, b = outputs[0].truth.to_wire(), outputs[1].truth.to_wire()
         min_sep = min(min_sep, math.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]))
         if all(c.arrived for c in cores):
             break

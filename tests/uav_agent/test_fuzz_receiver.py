@@ -194,7 +194,7 @@ def test_an_agent_fed_garbage_keeps_flying_and_counts_every_frame():
     k = 0
     for k in range(len(frames) // per_step + 20):
         out = core.step(k * 0.1)
-        kinds.update(e["kind"] for e in out.events)
+        kinds.update(e.kind for e in out.events)
         for i, frame in enumerate(frames[k * per_step : (k + 1) * per_step]):
             core.hear(frame, 0xF00000 + i % 7, k * per_step + i, k * 0.1, k)
     stats = core.stats()

@@ -177,7 +177,7 @@ def fly(
     for k in range(round(duration_s / STEP_S) + 1):
         t = k * STEP_S
         out = core.step(t)
-        events += [(t, e) for e in out.events]
+        events += [(t, e.to_wire()) for e in out.events]
         for tx in transmitters:
             for t_f, frame in tx.frames(t - STEP_S, t):
                 for r in replayers:

@@ -305,8 +305,11 @@ def test_detect_3d_combines_the_horizontal_window_with_the_vertical_test() -> No
 
 def test_core_modules_do_not_import_zenoh() -> None:
     root = Path(vo.__file__).parent
-    for name in ("vo.py", "resolution.py"):
-        tree = ast.parse((root / name).read_text())
+    paths = [root / "vo.py", root / "detection.py", *sorted((root / "resolution").glob("*.py"))]
+    assert len(paths) > 3
+    for path in paths:
+        name = str(path.relative_to(root))
+        tree = ast.parse(path.read_text())
         imported = set()
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
@@ -319,6 +322,8 @@ def test_core_modules_do_not_import_zenoh() -> None:
             "math",
             "dataclasses",
             "collections",
+            "enum",  # StrEnum names of the resolution package
+            "typing",  # the Resolver protocol
             "numpy",
             "uav_agent",
         }

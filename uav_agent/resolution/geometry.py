@@ -74,53 +74,20 @@ box if it holds "compound", else only the speed line and/or the heading arc.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from uav_agent import vo
+from uav_agent.resolution.base import Cost, Strategy
 
-__all__ = ["COSTS", "STRATEGIES", "Advisory", "resolve"]
+__all__ = ["ResolutionProblem"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
-STRATEGIES = ("speed", "heading", "compound")
-COSTS = ("paper", "normalised")
-
 _HAIR = 1e-9  # relative inflation of the obstacles, see the module docstring
 _BOUND, _BOX, _KRAY, _KCIRC = 0, 1, 2, 3  # curve roles: obstacle, box, dh = 0 ray, dv = 0 circle
-
-
-@dataclass(frozen=True, eq=False)
-class Advisory:
-    """A resolution advisory.
-
-    Attributes:
-        strategy: "none", "speed", "heading", "compound" or "infeasible".
-        dv_mps: speed change, m/s.
-        dheading_rad: heading change, rad, clockwise positive (a right turn).
-        v_new_mps: commanded velocity ``(s + dv) * (sin(h + dh), cos(h + dh))``, m/s,
-            read-only (2,).
-        cost: the compound cost of (dv_mps, dheading_rad) in ``cost_kind``, whatever the
-            strategy (0 for "none").
-        cost_kind: "paper" or "normalised".
-        conflict_indices: indices of the intruders for which ``vo.detect`` reports a conflict
-            at the current velocity (loss of separation included, even when diverging).
-        min_range_m: smallest predicted range to any intruder within the look-ahead when
-            flying ``v_new_mps`` straight, m (inf without intruders).
-    """
-
-    strategy: str
-    dv_mps: float
-    dheading_rad: float
-    v_new_mps: FloatArray
-    cost: float
-    cost_kind: str
-    conflict_indices: tuple[int, ...]
-    min_range_m: float
 
 
 def _wrap(angle: FloatArray) -> FloatArray:
@@ -142,8 +109,13 @@ def _quadratic_roots(A: FloatArray, B: FloatArray, C: FloatArray) -> FloatArray:
         return np.concatenate([q / A, C / q])
 
 
-class _Problem:
-    """The resolution geometry of one call; the caller does the bookkeeping."""
+class ResolutionProblem:
+    """The resolution geometry of one call: own, the intruders, the box and the cost.
+
+    Built per call by a resolution method, which does the bookkeeping (priority, advisory);
+    ``speed``, ``heading`` and ``compound`` return the optimal ``(dv, dheading)`` of their
+    strategy or None, ``maximin`` the fallback of the infeasible case.
+    """
 
     def __init__(
         self,
@@ -158,7 +130,7 @@ class _Problem:
         dh_max: float,
         k1: float,
         k2: float,
-        cost: str,
+        cost: Cost,
     ) -> None:
         self.R = radius_m
         self.T = lookahead_s
@@ -174,7 +146,7 @@ class _Problem:
         self.dh_max = dh_max
         self.k1 = k1
         self.k2 = k2
-        if cost == "paper":
+        if cost == Cost.PAPER:
             self.c1, self.c2 = k1, k2
         else:
             self.c1 = k1 / dv_max if dv_max > 0.0 else 0.0
@@ -211,10 +183,23 @@ class _Problem:
     def feasible(self, W: FloatArray) -> BoolArray:
         """(m,) True where own velocity W (m, 2) conflicts with no intruder."""
         rel = W[:, None, :] - self.V[None, :, :]
-        conflict, _ = vo._mask(self.D[None, :, :], rel, self.R, self.T)
+        conflict, _ = vo.cone_mask(self.D[None, :, :], rel, self.R, self.T)
         closing = _dot(self.D[None, :, :], rel) > 0.0
         bad = np.where(self.los[None, :], closing, conflict)
         return np.asarray(~bad.any(axis=1))
+
+    def conflicts_now(self, v_own: FloatArray) -> tuple[tuple[int, ...], bool]:
+        """The intruders in conflict with own velocity ``v_own`` (2,), and whether to resolve.
+
+        The indices include intruders in loss of separation even when diverging; resolution
+        is needed only if some conflict remains once an intruder inside the radius counts
+        only while the range still shrinks.
+        """
+        rel_now = v_own[None, :] - self.V
+        now, los = vo.cone_mask(self.D, rel_now, self.R, self.T)
+        closing = _dot(self.D, rel_now) > 0.0
+        needed = bool(np.any(np.where(los, closing, now)))
+        return tuple(int(i) for i in np.flatnonzero(now)), needed
 
     def in_box(self, dv: FloatArray, dh: FloatArray, tol_v: float, tol_h: float) -> BoolArray:
         return np.asarray(
@@ -629,7 +614,7 @@ class _Problem:
         dv, dh = self.dv_dh(xy(0.5 * (lo + hi)[:, None], B, A, rho)[:, 0, :])
         return dv, dh
 
-    def maximin(self, allowed: tuple[str, ...]) -> tuple[float, float]:
+    def maximin(self, allowed: tuple[Strategy, ...]) -> tuple[float, float]:
         """The velocity with the largest smallest predicted range (the infeasible case).
 
         Searched over the manoeuvres that ``allowed`` permits: the whole box if it holds
@@ -637,7 +622,7 @@ class _Problem:
         (heading). A grid, then a pattern search; ties go to the lower cost.
         """
         modes: list[tuple[FloatArray, FloatArray, FloatArray]] = []
-        if "compound" in allowed:
+        if Strategy.COMPOUND in allowed:
             grid_v, grid_h = np.meshgrid(
                 np.linspace(self.dv_lo, self.dv_hi, 15),
                 np.linspace(-self.dh_max, self.dh_max, 15),
@@ -646,10 +631,10 @@ class _Problem:
             steps = [(i, k) for i in (-1, 0, 1) for k in (-1, 0, 1) if i or k]
             modes.append((grid_v.ravel(), grid_h.ravel(), np.array(steps, dtype=float)))
         else:
-            if "speed" in allowed:
+            if Strategy.SPEED in allowed:
                 grid = np.linspace(self.dv_lo, self.dv_hi, 41)
                 modes.append((grid, np.zeros_like(grid), np.array([(-1.0, 0.0), (1.0, 0.0)])))
-            if "heading" in allowed and self.s > 0.0:
+            if Strategy.HEADING in allowed and self.s > 0.0:
                 grid = np.linspace(-self.dh_max, self.dh_max, 41)
                 modes.append((np.zeros_like(grid), grid, np.array([(0.0, -1.0), (0.0, 1.0)])))
         step_v0 = (self.dv_hi - self.dv_lo) / 14.0
@@ -686,128 +671,3 @@ class _Problem:
         dh_r = np.array([r[1] for r in results])
         dv_b, dh_b, _ = best(dv_r, dh_r)
         return dv_b, dh_b
-
-
-def resolve(
-    p_own_m: ArrayLike,
-    v_own_mps: ArrayLike,
-    intruders: Sequence[tuple[ArrayLike, ArrayLike]],
-    *,
-    radius_m: float,
-    dv_max_mps: float = 28.0,
-    dheading_max_rad: float = math.pi / 4,
-    k1: float = 0.4,
-    k2: float = 0.6,
-    cost: str = "paper",
-    margin: float = 1.0,
-    lookahead_s: float = math.inf,
-    priority: Sequence[str] = ("speed", "heading", "compound"),
-) -> Advisory:
-    """Resolve the conflicts of own with ``intruders`` by a speed, heading or compound change.
-
-    Args:
-        p_own_m: own position (x east, y north), m.
-        v_own_mps: own velocity, m/s; its norm and track are the s and h of the manoeuvre.
-        intruders: sequence of ``(p_int_m, v_int_mps)`` 2-vector pairs (e.g. UKF predictions).
-        radius_m: protected radius R, m; the resolution uses ``radius_m * margin``.
-        dv_max_mps: largest speed change, m/s (paper: 28); also ``s + dv >= 0``.
-        dheading_max_rad: largest heading change, rad, ``0 <= . < pi/2`` (paper: pi/4).
-        k1, k2: compound cost weights, >= 0 (paper: 0.4, 0.6).
-        cost: "paper" (``k1 |dv| + k2 tan|dh|``) or "normalised"
-            (``k1 |dv| / dv_max + k2 tan|dh| / tan(dh_max)``).
-        margin: resolution margin, > 0 (1 = the paper's minimal manoeuvre, leaving exactly R).
-        lookahead_s: look-ahead T, s; ``math.inf`` for none (the paper). Cones are truncated
-            the same way as in :func:`uav_agent.vo.detect`.
-        priority: the strategies to try, in order (paper: speed, heading, compound).
-
-    Returns:
-        An :class:`Advisory`: "none" if the current velocity has no conflict at the
-        resolution radius (an intruder already inside it counts only while the range is
-        still closing), else the first strategy of ``priority`` with a solution, else
-        "infeasible" with the maximin-range velocity.
-
-    Raises:
-        ValueError: a parameter out of its range (the message names the range).
-    """
-    if not radius_m > 0.0 or not math.isfinite(radius_m):
-        raise ValueError(f"radius_m must be finite and > 0, got {radius_m!r}")
-    if not dv_max_mps >= 0.0 or not math.isfinite(dv_max_mps):
-        raise ValueError(f"dv_max_mps must be finite and >= 0, got {dv_max_mps!r}")
-    if not 0.0 <= dheading_max_rad < 0.5 * math.pi:
-        raise ValueError(f"dheading_max_rad must satisfy 0 <= . < pi/2, got {dheading_max_rad!r}")
-    if not (k1 >= 0.0 and k2 >= 0.0 and math.isfinite(k1 + k2)):
-        raise ValueError(f"k1 and k2 must be finite and >= 0, got {k1!r}, {k2!r}")
-    if cost not in COSTS:
-        raise ValueError(f"cost must be one of {COSTS}, got {cost!r}")
-    if not margin > 0.0 or not math.isfinite(margin):
-        raise ValueError(f"margin must be finite and > 0, got {margin!r}")
-    if not lookahead_s > 0.0:
-        raise ValueError(f"lookahead_s must be > 0 (math.inf for none), got {lookahead_s!r}")
-    order = tuple(priority)
-    if not order or any(p not in STRATEGIES for p in order) or len(set(order)) != len(order):
-        raise ValueError(f"priority must be distinct entries of {STRATEGIES}, got {priority!r}")
-
-    p_own = np.asarray(p_own_m, dtype=np.float64)
-    v_own = np.asarray(v_own_mps, dtype=np.float64)
-    if p_own.shape != (2,) or v_own.shape != (2,):
-        raise ValueError(
-            f"p_own_m and v_own_mps must be 2-vectors, got {p_own.shape} and {v_own.shape}"
-        )
-    P = np.array([np.asarray(p, dtype=np.float64) for p, _ in intruders]).reshape(-1, 2)
-    V = np.array([np.asarray(v, dtype=np.float64) for _, v in intruders]).reshape(-1, 2)
-    if len(P) != len(intruders) or len(V) != len(intruders):
-        raise ValueError("intruders must be a sequence of (p_int_m, v_int_mps) 2-vector pairs")
-    r_res = radius_m * margin
-
-    def advisory(strategy: str, dv: float, dh: float, problem: _Problem | None) -> Advisory:
-        if problem is None:
-            w = v_own.copy()
-            c = 0.0
-            indices: tuple[int, ...] = ()
-            rmin = math.inf
-        else:
-            w = problem.velocity(np.array(dv), np.array(dh))
-            c = float(problem.cost(np.array(dv), np.array(dh)))
-            rmin = float(problem.min_range(w[None, :])[0])
-            indices = conflicts
-        if strategy == "none":
-            w = v_own.copy()
-        w.setflags(write=False)
-        return Advisory(
-            strategy=strategy,
-            dv_mps=dv,
-            dheading_rad=dh,
-            v_new_mps=w,
-            cost=c,
-            cost_kind=cost,
-            conflict_indices=indices,
-            min_range_m=rmin,
-        )
-
-    if len(P) == 0:
-        return advisory("none", 0.0, 0.0, None)
-    problem = _Problem(
-        p_own,
-        v_own,
-        P,
-        V,
-        radius_m=r_res,
-        lookahead_s=lookahead_s,
-        dv_max=dv_max_mps,
-        dh_max=dheading_max_rad,
-        k1=k1,
-        k2=k2,
-        cost=cost,
-    )
-    rel_now = v_own[None, :] - V
-    now, los = vo._mask(problem.D, rel_now, r_res, lookahead_s)
-    conflicts = tuple(int(i) for i in np.flatnonzero(now))
-    closing = _dot(problem.D, rel_now) > 0.0
-    if not np.any(np.where(los, closing, now)):
-        return advisory("none", 0.0, 0.0, problem)
-    for strategy in order:
-        solution = getattr(problem, strategy)()
-        if solution is not None:
-            return advisory(strategy, solution[0], solution[1], problem)
-    dv, dh = problem.maximin(order)
-    return advisory("infeasible", dv, dh, problem)
