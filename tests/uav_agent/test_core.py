@@ -7,11 +7,14 @@ from broadcaster.geo import GeoOrigin
 from uav_agent.core import AgentConfig, AgentCore
 from uav_agent.guidance import GuidanceConfig
 from uav_agent.kinematics import Limits
+from uav_agent.resolution import ResolutionMethod
 
 ORIGIN = GeoOrigin(52.0, 4.0, 0.0)
 
 
-def make(uav_id: str, icao: int, start, heading_deg: float, goal, channel=None) -> AgentCore:
+def make(
+    uav_id: str, icao: int, start, heading_deg: float, goal, channel=None, method="paper"
+) -> AgentCore:
     return AgentCore(
         AgentConfig(
             id=uav_id,
@@ -25,7 +28,11 @@ def make(uav_id: str, icao: int, start, heading_deg: float, goal, channel=None) 
             origin=ORIGIN,
             step_s=0.1,
             guidance=GuidanceConfig(
-                radius_m=1000.0, vertical_m=100.0, lookahead_s=120.0, dv_max_mps=8.0
+                radius_m=1000.0,
+                vertical_m=100.0,
+                lookahead_s=120.0,
+                dv_max_mps=8.0,
+                method=ResolutionMethod(method),
             ),
             limits=Limits(speed_min_mps=32.0, speed_max_mps=48.0),
             channel=channel or ChannelModel(seed=1),
@@ -110,3 +117,49 @@ def test_frames_sent_in_the_current_step_wait_for_the_next():
     assert a.receiver.stats.received == 0  # still held: a is at step 6 only now
     a.step(0.6)
     assert a.receiver.stats.received > 0
+
+
+def test_method_none_detects_but_never_resolves():
+    west = make("west", 0x111111, (-6000.0, 0.0), 90.0, (6000.0, 0.0), method="none")
+    east = make("east", 0x222222, (6000.0, 0.0), 270.0, (-6000.0, 0.0), method="none")
+    events, min_sep = fly([west, east], 400.0)
+    assert min_sep < 100.0
+    for uav_id in ("west", "east"):
+        kinds = [e["kind"] for _, e in events[uav_id]]
+        assert "conflict_detected" in kinds
+        assert "resolution" not in kinds and "resume" not in kinds
+
+
+def test_events_and_truth_keep_their_wire_form():
+    west = make("west", 0x111111, (-6000.0, 0.0), 90.0, (6000.0, 0.0))
+    east = make("east", 0x222222, (6000.0, 0.0), 270.0, (-6000.0, 0.0))
+    events, _ = fly([west, east], 60.0)
+    first = {}
+    for _, e in events["west"]:
+        first.setdefault(e["kind"], e)
+    assert list(first["track_started"]) == ["kind", "icao"]
+    assert first["track_started"]["icao"] == "222222"
+    assert list(first["conflict_detected"]) == ["kind", "intruder", "t_cpa_s", "miss_m", "los"]
+    assert list(first["resolution"]) == [
+        "kind",
+        "strategy",
+        "dv_mps",
+        "dheading_deg",
+        "intruders",
+    ]
+    assert first["resolution"]["intruders"] == ["222222"]
+    assert isinstance(first["resolution"]["strategy"], str)
+    truth = west.step(60.1).truth.to_wire()
+    assert list(truth) == [
+        "x_m",
+        "y_m",
+        "alt_m",
+        "vx_mps",
+        "vy_mps",
+        "vz_mps",
+        "heading_deg",
+        "speed_mps",
+        "mode",
+        "arrived",
+    ]
+    assert truth["mode"] == "resolving" and type(truth["mode"]) is str

@@ -1,10 +1,12 @@
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from uav_agent.guidance import Guidance, GuidanceConfig, Intruder
+from uav_agent.guidance import Guidance, GuidanceConfig, Intruder, Mode
 from uav_agent.kinematics import Limits, UavState, heading_of, step_toward, wrap_pi
+from uav_agent.resolution import ResolutionMethod
 
 
 def test_straight_flight_covers_speed_times_time():
@@ -98,3 +100,16 @@ def test_inside_the_radius_but_opening_is_left_alone():
     behind = Intruder(0xABCDEF, (-500.0, 0.0), (-40.0, 0.0), 100.0, 0.0)
     d = g.decide(0.0, (0.0, 0.0), (40.0, 0.0), 100.0, 0.0, (20_000.0, 0.0), [behind])
     assert d.mode == "direct" and not d.conflicts
+
+
+def test_method_none_keeps_the_direct_course_and_reports_the_conflict() -> None:
+    g = Guidance(replace(CONFIG, method=ResolutionMethod.NONE), cruise_speed_mps=40.0)
+    d = g.decide(0.0, (0.0, 0.0), (40.0, 0.0), 100.0, 0.0, (20_000.0, 0.0), [head_on(8000.0)])
+    assert d.mode == "direct" and d.advisory is None and np.allclose(d.v_cmd_mps, (40.0, 0.0))
+    assert [c.icao for c in d.conflicts] == [0xABCDEF]
+    assert g.mode is Mode.DIRECT
+
+
+def test_an_unknown_method_is_refused_when_the_guidance_is_built() -> None:
+    with pytest.raises(ValueError, match="method must be one of none, paper"):
+        Guidance(replace(CONFIG, method="orca"), cruise_speed_mps=40.0)  # type: ignore[arg-type]

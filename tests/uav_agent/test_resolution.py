@@ -17,7 +17,18 @@ from typing import Any
 import numpy as np
 import pytest
 
-from uav_agent.resolution import Advisory, resolve
+from uav_agent.detection import ConflictInfo, Intruder, IntruderSet
+from uav_agent.resolution import (
+    Advisory,
+    Cost,
+    PaperResolver,
+    ResolutionMethod,
+    ResolverConfig,
+    Strategy,
+    make_resolver,
+    resolve,
+)
+from uav_agent.resolution.paper import RIGHT_TURN_ALLOWANCE
 from uav_agent.vo import detect
 
 R = 10_000.0
@@ -620,3 +631,108 @@ def test_random_encounters_with_other_priorities() -> None:
         pk["r"][ci],
         pk["T"][ci],
     ).any()
+
+
+# --- resolution methods behind the Resolver protocol ----------------------------------------
+
+
+def _intruder_set(pairs: list[tuple[np.ndarray, np.ndarray]]) -> IntruderSet:
+    return IntruderSet.of(
+        [
+            Intruder(k, (float(p[0]), float(p[1])), (float(v[0]), float(v[1])), 0.0, 0.0)
+            for k, (p, v) in enumerate(pairs)
+        ]
+    )
+
+
+def test_none_resolver_returns_the_command_unchanged() -> None:
+    resolver = make_resolver(ResolutionMethod.NONE, ResolverConfig(radius_m=R))
+    conflicts = [ConflictInfo(0, 100.0, 0.0, False)]
+    adv = resolver.resolve(OWN_P, OWN_V, _intruder_set(HEADING_CASE), conflicts)
+    assert adv.strategy is Strategy.NONE and adv.dv_mps == 0.0 and adv.dheading_rad == 0.0
+    assert np.array_equal(adv.v_new_mps, OWN_V) and adv.conflict_indices == ()
+    assert make_resolver("none", ResolverConfig()).resolve(
+        OWN_P, OWN_V, _intruder_set(HEADING_CASE), conflicts, escalate_from=Strategy.SPEED
+    ).strategy == "none"  # fmt: skip
+
+
+def test_make_resolver_rejects_an_unknown_method_naming_the_allowed_ones() -> None:
+    with pytest.raises(ValueError, match=r"method must be one of none, paper, got 'orca'"):
+        make_resolver("orca", ResolverConfig())
+    with pytest.raises(ValueError, match="cost"):
+        make_resolver("paper", ResolverConfig(cost="cheap"))  # type: ignore[arg-type]
+    assert isinstance(make_resolver("paper", ResolverConfig()), PaperResolver)
+
+
+def test_paper_resolver_is_resolve_on_the_whole_cones() -> None:
+    cfg = ResolverConfig(radius_m=R, margin=1.0, lookahead_s=300.0)
+    conflicts = [ConflictInfo(0, 100.0, 0.0, False)]
+    for case in (SPEED_CASE, COMPOUND_CASE):
+        adv = PaperResolver(cfg).resolve(OWN_P, OWN_V, _intruder_set(case), conflicts)
+        ref = resolve(OWN_P, OWN_V, case, radius_m=R, margin=1.0)
+        assert (adv.strategy, adv.dv_mps, adv.dheading_rad) == (
+            ref.strategy,
+            ref.dv_mps,
+            ref.dheading_rad,
+        )
+
+
+def test_paper_resolver_escalates_after_a_failed_strategy() -> None:
+    resolver = PaperResolver(ResolverConfig(radius_m=R))
+    assert resolver.priority(None) == ("speed", "heading", "compound")
+    assert resolver.priority(Strategy.SPEED) == ("heading", "compound")
+    assert resolver.priority(Strategy.COMPOUND) == ("speed", "heading", "compound")
+    assert resolver.priority(Strategy.INFEASIBLE) == ("speed", "heading", "compound")
+    conflicts = [ConflictInfo(0, 100.0, 0.0, False)]
+    adv = resolver.resolve(
+        OWN_P, OWN_V, _intruder_set(SPEED_CASE), conflicts, escalate_from=Strategy.SPEED
+    )
+    assert adv.strategy is not Strategy.SPEED
+
+
+def _prefer_right_scalar(
+    p_own: np.ndarray, v_from: np.ndarray, left: float, cfg: ResolverConfig, pairs: list
+) -> float | None:
+    """The first right turn of the 720-step grid that clears every whole cone, one by one."""
+    speed = math.hypot(*v_from)
+    heading = math.atan2(v_from[0], v_from[1])
+    limit = min(RIGHT_TURN_ALLOWANCE * left + math.radians(2.0), cfg.dheading_max_rad)
+    for dh in np.linspace(0.0, limit, 721)[1:]:
+        v = np.array([speed * math.sin(heading + dh), speed * math.cos(heading + dh)])
+        if all(
+            detect(p_own, v, p, w, radius_m=cfg.radius_m * cfg.margin) is None for p, w in pairs
+        ):
+            return float(dh)
+    return None
+
+
+def test_prefer_right_finds_the_first_clear_turn_of_the_scalar_search() -> None:
+    rng = np.random.default_rng(11)
+    cfg = ResolverConfig(radius_m=R)
+    resolver = PaperResolver(cfg)
+    checked = replaced = 0
+    for _ in range(60):
+        n = int(rng.integers(1, 5))
+        pairs = [
+            (
+                np.array([rng.uniform(-15_000, 15_000), rng.uniform(20_000, 60_000)]),
+                167.0 * u(float(rng.uniform(120.0, 240.0))),
+            )
+            for _ in range(n)
+        ]
+        left = float(rng.uniform(0.01, 0.5))
+        adv = Advisory(Strategy.HEADING, 0.0, -left, OWN_V, 0.0, Cost.PAPER, (0,), 0.0)
+        P = np.array([p for p, _ in pairs])
+        V = np.array([v for _, v in pairs])
+        got = resolver.prefer_right(OWN_P, OWN_V, adv, P, V)
+        want = _prefer_right_scalar(OWN_P, OWN_V, left, cfg, pairs)
+        checked += 1
+        if want is None:
+            assert got is adv
+        else:
+            replaced += 1
+            assert got.dheading_rad == want
+            h = math.radians(0.0) + want
+            assert tuple(got.v_new_mps) == (194.0 * math.sin(h), 194.0 * math.cos(h))
+            assert got.cost == cfg.k2 * math.tan(want)
+    assert checked == 60 and 0 < replaced < 60
