@@ -9,8 +9,10 @@ once. Rules, for own velocity v against intruder i:
 * an intruder already inside the radius but with the range opening is left alone (flying
   on is the cure), whatever the vertical geometry;
 * the conflict stands only if the two are vertically closer than the vertical separation
-  at some time of the horizontal conflict window ``[max(t_in, 0), max(t_out, t_in)]``
-  (not clamped to the look-ahead: see :class:`Detector`).
+  at some time of the horizontal conflict window clamped to the look-ahead,
+  ``[max(t_in, 0), min(max(t_out, t_in), lookahead)]`` (as :func:`uav_agent.vo.detect_3d`;
+  ``t_in`` is before the look-ahead for every horizontal conflict, so the window is never
+  empty).
 
 The detector has no state; the intruder estimates come in as an :class:`IntruderSet`.
 """
@@ -124,9 +126,8 @@ class DetectorConfig:
 class Detector:
     """Finds the intruders in conflict with a candidate own velocity (see the module doc).
 
-    The vertical window is the whole horizontal conflict window, not clamped to the
-    look-ahead: an entry before the look-ahead counts even if the vertical proximity
-    comes only after it (conservative).
+    The vertical window ends at the look-ahead: vertical proximity that would come only
+    after it is, like a horizontal entry after it, not a conflict yet.
     """
 
     def __init__(self, config: DetectorConfig) -> None:
@@ -162,7 +163,7 @@ class Detector:
         if not candidate.any():
             return ()
         t0 = np.where(candidate, np.maximum(found.t_in_s, 0.0), 0.0)
-        t1 = np.where(candidate, np.maximum(found.t_out_s, t0), 0.0)
+        t1 = np.where(candidate, np.minimum(np.maximum(found.t_out_s, t0), cfg.lookahead_s), 0.0)
         dz0 = intruders.alt_m - float(alt_own_m)
         vz = intruders.vz_mps - float(vz_own_mps)
         with np.errstate(divide="ignore", invalid="ignore"):

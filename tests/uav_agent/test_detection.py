@@ -46,13 +46,16 @@ def test_vertical_window_is_the_horizontal_conflict_window() -> None:
     assert not run(head_on(8000.0, alt_m=150.0, vz_mps=1.0))  # 137.5 m above at t_in
 
 
-def test_vertical_window_is_not_clamped_to_the_lookahead() -> None:
-    # entry at t_in = 118.75 s < 120 s look-ahead, t_out = 143.75 s; vertically within
-    # 100 m only after t = 130 s, beyond the look-ahead but inside the window
-    far = Intruder(0xABC, (10_500.0, 0.0), (-40.0, 0.0), 460.0, -2.0)
-    (c,) = run(far)
+def test_vertical_window_is_clamped_to_the_lookahead() -> None:
+    # entry at t_in = 118.75 s < 120 s look-ahead, t_out = 143.75 s, t_cpa = 131.25 s
+    def descending(alt_m: float) -> Intruder:
+        return Intruder(0xABC, (10_500.0, 0.0), (-40.0, 0.0), alt_m, -2.0)
+
+    # within 100 m vertically from t = 119 s on: inside the clamped window
+    (c,) = run(descending(100.0 + 100.0 + 2.0 * 119.0))
     assert c.t_cpa_s == pytest.approx(131.25)
-    assert not run(Intruder(0xABC, (10_500.0, 0.0), (-40.0, 0.0), 500.0, -2.0))  # 150 s on
+    # from t = 130 s on: inside the horizontal window, but after the look-ahead
+    assert not run(descending(100.0 + 100.0 + 2.0 * 130.0))
 
 
 def test_loss_of_separation_opening_is_left_alone_closing_is_reported() -> None:
@@ -71,7 +74,7 @@ def test_radius_override_widens_the_test() -> None:
 def _reference(
     p_own: tuple[float, float], v_own: tuple[float, float], intruders: list[Intruder]
 ) -> list[ConflictInfo]:
-    """Per-intruder loop: cone test, LoS-opening rule, vertical window (the old Guidance)."""
+    """Per-intruder loop: cone test, LoS-opening rule, vertical window up to the look-ahead."""
     out = []
     for i in intruders:
         c = detect(
@@ -89,7 +92,7 @@ def _reference(
         if c.los and float(d @ w) >= 0.0:
             continue
         t_in = max(c.t_in_s, 0.0)
-        window = (t_in, max(c.t_out_s, t_in))
+        window = (t_in, min(max(c.t_out_s, t_in), CONFIG.lookahead_s))
         if not vertical_conflict(
             100.0, 0.0, i.alt_m, i.vz_mps, vertical_sep_m=CONFIG.vertical_sep_m, t_window_s=window
         ):
