@@ -1,4 +1,4 @@
-"""Conflict resolution by speed, heading or compound change (Tong et al. 2023, sec. 3.2 and 4).
+"""The exact velocity-space geometry of the paper's resolution (Tong et al. 2023, sec. 3.2, 4).
 
 Everything happens in own-velocity space (x east, y north, m/s). With the conventions of
 :mod:`uav_agent.vo`, intruder i forbids the open set

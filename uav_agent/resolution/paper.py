@@ -358,4 +358,6 @@ class PaperResolver:
         dh = float(dhs[j])
         tan_ratio = 1.0 if self.cost is Cost.PAPER else 1.0 / math.tan(cfg.dheading_max_rad)
         cost = cfg.k2 * math.tan(dh) * tan_ratio
-        return replace(advisory, dheading_rad=dh, v_new_mps=W[j].copy(), cost=cost)
+        v_new = W[j].copy()
+        v_new.setflags(write=False)
+        return replace(advisory, dheading_rad=dh, v_new_mps=v_new, cost=cost)
