@@ -22,6 +22,7 @@ from uav_agent.core import AgentConfig
 from uav_agent.guidance import GuidanceConfig
 from uav_agent.kinematics import Limits
 from uav_agent.process import AgentProcessConfig
+from uav_agent.resolution import Cost, Strategy
 
 __all__ = [
     "agent_config",
@@ -105,9 +106,9 @@ def agent_config(scenario: Scenario, uav_id: str) -> AgentConfig:
             dheading_max_rad=math.radians(res.dheading_max_deg),
             k1=res.k1,
             k2=res.k2,
-            cost=res.cost,
+            cost=Cost(res.cost),
             margin=res.margin,
-            priority=res.priority,
+            priority=tuple(Strategy(p) for p in res.priority),
             hold_s=res.hold_s,
         ),
         limits=Limits(

@@ -19,6 +19,7 @@ from scenarios.assemble import agent_config, traffic_config
 from scenarios.schema import Scenario, scenario_from_dict
 from traffic_gen.process import traffic_core
 from uav_agent.core import AgentCore
+from uav_agent.events import Resolution
 
 
 @dataclass
@@ -56,10 +57,10 @@ def run_in_process(scenario: Scenario | dict[str, Any]) -> InProcessResult:
             out = agent.step(t_s)
             sent += [(agent.config.icao, f.frame, f.seq, f.t_sent_s, f.tile) for f in out.frames]
             strategies[agent.config.id] += [
-                e["strategy"] for e in out.events if e["kind"] == "resolution"
+                str(e.strategy) for e in out.events if isinstance(e, Resolution)
             ]
             positions.append(
-                (agent.config.id, "uav", out.truth["x_m"], out.truth["y_m"], out.truth["alt_m"])
+                (agent.config.id, "uav", out.truth.x_m, out.truth.y_m, out.truth.alt_m)
             )
         if traffic is not None:
             frames, intruders = traffic.step(t_s)

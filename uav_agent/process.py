@@ -52,12 +52,12 @@ class AgentParticipant:
     def tick(self, step: int, t_s: float) -> TickOutput:
         cfg = self.core.config
         out = self.core.step(t_s)
-        aircraft = {"id": cfg.id, "kind": "uav", "icao": f"{cfg.icao:06X}", **out.truth}
-        tracks = [{"observer": cfg.id, **t} for t in out.tracks]
+        aircraft = {"id": cfg.id, "kind": "uav", "icao": f"{cfg.icao:06X}", **out.truth.to_wire()}
+        tracks = [{"observer": cfg.id, **t.to_wire()} for t in out.tracks]
         return TickOutput(
             frames=[(cfg.icao, f.frame, f.t_sent_s, f.seq, f.tile) for f in out.frames],
             truth={"aircraft": [aircraft], "tracks": tracks},
-            events=[{"id": cfg.id, **e} for e in out.events],
+            events=[{"id": cfg.id, **e.to_wire()} for e in out.events],
             done=self.core.arrived,
         )
 
