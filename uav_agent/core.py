@@ -1,6 +1,6 @@
 """One cooperative UAV, as a pure state machine driven one tick at a time.
 
-`AgentCore.step(t_s)` is the whole data flow of a tick (DESIGN.md)::
+`AgentCore.step(t_s)` is the whole data flow of a tick (docs/ARCHITECTURE.md)::
 
     heard frames due by t_s -> Receiver (CRC, pyModeS, CPR, plausibility)
       -> Tracker (UKF by default) -> drop stale tracks

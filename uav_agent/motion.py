@@ -14,7 +14,7 @@ State order (written once, here; every other module refers to these index consta
       x = [x_m, y_m, vx_mps, vy_mps, z_m, vz_mps]
            0    1    2       3       4    5
 
-Frame: local ENU, x east, y north, z up (DESIGN.md). ``omega_radps`` is the rate of
+Frame: local ENU, x east, y north, z up (docs/ARCHITECTURE.md). ``omega_radps`` is the rate of
 change of the track angle, and track angles are clockwise from north, so
 **omega > 0 is a clockwise, right-hand turn** (a positive heading change is a right
 turn, as everywhere else in uavsim). With ``v = gs * (sin trk, cos trk)``:

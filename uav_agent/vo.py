@@ -12,8 +12,8 @@ Geometry (horizontal plane, x east, y north, SI units)::
 Own is in conflict with the intruder when the ray of ``v_rel`` enters the protected
 circle of radius R around the intruder, i.e. ``eps < beta``. The paper obtains eps from the
 angle formulas of eqs. 19-21; these only hold with the intruder's angle measured from the
--X axis (eq. 20 typo, see DESIGN.md), so this module does not use them. It evaluates the
-test with vectors instead, without any trigonometry::
+-X axis (eq. 20 typo; the README, "Where we depart from the paper"), so this module does
+not use them. It evaluates the test with vectors instead, without any trigonometry::
 
     eps < beta   <=>   D . v_rel > 0   and   cross(D, v_rel)^2 < R^2 |v_rel|^2
 

@@ -3,7 +3,7 @@
 One `Node` per process (a UAV agent or the traffic generator). It owns the
 Zenoh session and the clock and drives a `Participant` (the pure core behind
 a small adapter) one tick at a time. The protocol, measured sound on these
-machines (DESIGN.md, "Lockstep over Zenoh"):
+machines (docs/ARCHITECTURE.md, "Lockstep over Zenoh"):
 
 1. Start-up. Declare the liveliness token `alive/<id>`, one subscriber on
    `air/**` (frames, markers, hellos and control in one FIFO, so one order;
