@@ -9,8 +9,8 @@ one call of each:
 * paper: ``uav_agent.resolution.resolve`` called as ``uav_agent.guidance`` calls it
   (the intruders within reach during the look-ahead; whole cones, look-ahead inf; speed,
   heading, compound priority; the manoeuvre box);
-* mvp: ``uav_agent.mvp.mvp_resolve`` (combined mode, same box and radius, look-ahead);
-* orca: ``uav_agent.orca.orca_velocity`` (preferred velocity = current, tau = look-ahead,
+* mvp: ``uav_agent.resolution.mvp.mvp_resolve`` (combined mode, same box and radius, look-ahead);
+* orca: ``uav_agent.resolution.orca.orca_velocity`` (preferred velocity = current, tau = look-ahead,
   same box).
 
 Each figure is the best of ``--repeat`` passes over all geometries (the methods taking
@@ -39,9 +39,9 @@ from pathlib import Path
 
 import numpy as np  # after the BLAS thread settings above: read when numpy loads
 
-from uav_agent.mvp import MvpMode, detect_state_based, mvp_resolve
-from uav_agent.orca import orca_velocity
 from uav_agent.resolution import resolve
+from uav_agent.resolution.mvp import MvpMode, detect_state_based, mvp_resolve
+from uav_agent.resolution.orca import orca_velocity
 
 RADIUS_M = 100.0
 MARGIN = 1.05

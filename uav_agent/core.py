@@ -226,6 +226,7 @@ class AgentCore:
                         adv.dv_mps,
                         adv.dheading_rad,
                         tuple(c.icao for c in decision.conflicts),
+                        self.config.guidance.method,
                     )
                 )
             if decision.resumed:

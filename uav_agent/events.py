@@ -14,7 +14,7 @@ from enum import StrEnum
 from typing import Any, ClassVar
 
 from uav_agent.guidance import Mode
-from uav_agent.resolution import Strategy
+from uav_agent.resolution import ResolutionMethod, Strategy
 
 __all__ = [
     "Arrived",
@@ -102,17 +102,19 @@ class ConflictCleared:
 
 @dataclass(frozen=True)
 class Resolution:
-    """A new resolution advisory, against the ``intruders`` in conflict."""
+    """A new resolution advisory of method ``method``, against the ``intruders`` in conflict."""
 
     kind: ClassVar[EventKind] = EventKind.RESOLUTION
     strategy: Strategy
     dv_mps: float
     dheading_rad: float
     intruders: tuple[int, ...]
+    method: ResolutionMethod
 
     def to_wire(self) -> dict[str, Any]:
         return {
             "kind": self.kind.value,
+            "method": str(self.method),
             "strategy": str(self.strategy),
             "dv_mps": round(float(self.dv_mps), 6),
             "dheading_deg": round(math.degrees(float(self.dheading_rad)), 6),

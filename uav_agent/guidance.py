@@ -27,6 +27,24 @@ instead is the resolution method's (`uav_agent.resolution`, chosen by
   both resume as soon as each one's own manoeuvre makes the direct course
   look clear, and so re-create the conflict a second later.
 
+How a method is driven. The rules above are the paper's ("decide and hold"),
+and every method without a rule of its own gets them. Two kinds of method have
+one (``uav_agent.resolution``'s protocols):
+
+- a `Releasing` method (MVP) is held like the paper's, but resumes by its own
+  rule (BlueSky's PastCPA, every intruder it resolved against released) once
+  the held command is conflict-free and `hold_s` has passed, without the
+  direct-course test (as in BlueSky: a conflict of the direct course is
+  detected and resolved again at the next tick);
+- a `Steering` method (ORCA) is recomputed at every tick of a resolution: a
+  conflict of the direct-to-goal velocity starts it, each tick it steers from
+  the own velocity towards the direct-to-goal velocity (the preferred velocity
+  and the centre of its box) against every intruder not vertically separated
+  within the look-ahead, and it resumes when the direct course is free of every
+  cone enlarged by the margin and `hold_s` has passed. A resolution event is
+  made when it starts and whenever a new intruder comes into conflict, not at
+  every tick.
+
 Why margin 1.1 by default: the minimal manoeuvre leaves exactly R at the
 closest approach, so any tracking error or the few seconds the airframe needs
 to turn (3 deg/s) or change speed (2 m/s^2) eats into R. Ten percent is
@@ -48,9 +66,11 @@ from uav_agent.detection import ConflictInfo, Detector, DetectorConfig, Intruder
 from uav_agent.resolution import (
     Advisory,
     Cost,
+    Releasing,
     ResolutionMethod,
     Resolver,
     ResolverConfig,
+    Steering,
     Strategy,
     make_resolver,
 )
@@ -70,8 +90,10 @@ class GuidanceConfig:
     """Separation, detection and resolution parameters of one UAV's guidance.
 
     ``radius_m``, ``vertical_m`` and ``lookahead_s`` configure the detector; the rest
-    (with ``radius_m`` and ``lookahead_s``) the resolution method ``method``; ``hold_s``
-    is the shortest time an advisory is held before a resume.
+    (with ``radius_m`` and ``lookahead_s``) the resolution method ``method``
+    (``mvp_mode`` and ``orca_tau_s`` only the methods of those names, see
+    :class:`~uav_agent.resolution.ResolverConfig`); ``hold_s`` is the shortest time an
+    advisory is held before a resume.
     """
 
     radius_m: float = 10_000.0
@@ -86,6 +108,8 @@ class GuidanceConfig:
     priority: tuple[Strategy, ...] = (Strategy.SPEED, Strategy.HEADING, Strategy.COMPOUND)
     hold_s: float = 10.0
     method: ResolutionMethod = ResolutionMethod.PAPER
+    mvp_mode: str = "combined"
+    orca_tau_s: float | None = None
 
     def detector_config(self) -> DetectorConfig:
         """The detector's part of this config."""
@@ -105,6 +129,8 @@ class GuidanceConfig:
             cost=self.cost,
             margin=self.margin,
             priority=self.priority,
+            mvp_mode=self.mvp_mode,
+            orca_tau_s=self.orca_tau_s,
         )
 
 
@@ -132,10 +158,16 @@ class Guidance:
     _last_strategy: Strategy = Strategy.NONE
     _detector: Detector = field(init=False, repr=False)
     _resolver: Resolver = field(init=False, repr=False)
+    _releasing: Releasing | None = field(init=False, repr=False, default=None)
+    _steering: Steering | None = field(init=False, repr=False, default=None)
 
     def __post_init__(self) -> None:
         self._detector = Detector(self.config.detector_config())
         self._resolver = make_resolver(self.config.method, self.config.resolver_config())
+        if isinstance(self._resolver, Steering):
+            self._steering = self._resolver
+        elif isinstance(self._resolver, Releasing):
+            self._releasing = self._resolver
 
     def decide(
         self,
@@ -158,6 +190,10 @@ class Guidance:
             if dist > 0
             else (0.0, 0.0)
         )
+        if self._steering is not None:
+            return self._steer(
+                self._steering, t_s, p_own_m, v_own_mps, alt_own_m, vz_own_mps, v_direct, intr
+            )
         if self.mode == Mode.DIRECT:
             conflicts = detect(p_own_m, v_direct, alt_own_m, vz_own_mps, intr)
             if not conflicts:
@@ -168,6 +204,14 @@ class Guidance:
         conflicts = detect(p_own_m, self._v_cmd_mps, alt_own_m, vz_own_mps, intr)
         if conflicts:
             return self._resolve(t_s, p_own_m, self._v_cmd_mps, conflicts, intr)
+        if self._releasing is not None:
+            if t_s - self._since_s >= cfg.hold_s and self._releasing.released(
+                np.asarray(p_own_m, dtype=np.float64),
+                np.asarray(self._v_cmd_mps, dtype=np.float64),
+                IntruderSet.of([i for i in intruders if i.icao in self._resolved_for]),
+            ):
+                return self._resume(v_direct)
+            return Decision(self._v_cmd_mps, Mode.RESOLVING, ())
         if (
             t_s - self._since_s >= cfg.hold_s
             and self._passed(p_own_m, intruders)
@@ -180,10 +224,80 @@ class Guidance:
                 radius_m=cfg.radius_m * cfg.margin,
             )
         ):
-            self.mode = Mode.DIRECT
-            self._resolved_for = frozenset()
-            return Decision(v_direct, Mode.DIRECT, (), resumed=True)
+            return self._resume(v_direct)
         return Decision(self._v_cmd_mps, Mode.RESOLVING, ())
+
+    def _resume(self, v_direct: tuple[float, float]) -> Decision:
+        self.mode = Mode.DIRECT
+        self._resolved_for = frozenset()
+        return Decision(v_direct, Mode.DIRECT, (), resumed=True)
+
+    def _steer(
+        self,
+        steering: Steering,
+        t_s: float,
+        p_own_m: tuple[float, float],
+        v_own_mps: tuple[float, float],
+        alt_own_m: float,
+        vz_own_mps: float,
+        v_direct: tuple[float, float],
+        intruders: IntruderSet,
+    ) -> Decision:
+        """A tick of a method recomputed every tick (see the module docstring)."""
+        cfg = self.config
+        detect = self._detector.detect
+        conflicts = detect(p_own_m, v_direct, alt_own_m, vz_own_mps, intruders)
+        if self.mode == Mode.DIRECT and not conflicts:
+            return Decision(v_direct, Mode.DIRECT, ())
+        if (
+            self.mode == Mode.RESOLVING
+            and t_s - self._since_s >= cfg.hold_s
+            and not detect(
+                p_own_m,
+                v_direct,
+                alt_own_m,
+                vz_own_mps,
+                intruders,
+                radius_m=cfg.radius_m * cfg.margin,
+            )
+        ):
+            return self._resume(v_direct)
+        advisory = steering.steer(
+            np.asarray(p_own_m, dtype=np.float64),
+            np.asarray(v_own_mps, dtype=np.float64),
+            np.asarray(v_direct, dtype=np.float64),
+            self._vertical_neighbours(alt_own_m, vz_own_mps, intruders),
+        )
+        in_conflict = frozenset(c.icao for c in conflicts)
+        if self.mode == Mode.DIRECT:
+            if advisory.strategy == Strategy.NONE:
+                return Decision(v_direct, Mode.DIRECT, conflicts)
+            self.mode = Mode.RESOLVING
+            self._since_s = t_s
+            self._resolved_for = frozenset()
+        new = in_conflict - self._resolved_for
+        self._resolved_for |= in_conflict
+        v_new = (float(advisory.v_new_mps[0]), float(advisory.v_new_mps[1]))
+        self._v_cmd_mps = v_new
+        self._last_strategy = advisory.strategy
+        return Decision(v_new, Mode.RESOLVING, conflicts, advisory=advisory if new else None)
+
+    def _vertical_neighbours(
+        self, alt_own_m: float, vz_own_mps: float, intruders: IntruderSet
+    ) -> IntruderSet:
+        """The intruders vertically closer than the separation at some time of the look-ahead."""
+        if len(intruders) == 0:
+            return intruders
+        cfg = self.config
+        dz0 = intruders.alt_m - float(alt_own_m)
+        vz = intruders.vz_mps - float(vz_own_mps)
+        horizon = cfg.lookahead_s if math.isfinite(cfg.lookahead_s) else 1e9
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_star = np.where(vz == 0.0, 0.0, np.clip(-dz0 / vz, 0.0, horizon))
+        close = np.abs(dz0 + vz * t_star) < cfg.vertical_m
+        if bool(close.all()):
+            return intruders
+        return IntruderSet.of([i for i, c in zip(intruders.intruders, close, strict=True) if c])
 
     def _passed(self, p_own_m: tuple[float, float], intruders: Sequence[Intruder]) -> bool:
         """Every intruder this resolution was for is gone or past its closest approach."""

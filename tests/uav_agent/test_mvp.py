@@ -1,4 +1,5 @@
-"""MVP (uav_agent.mvp) against an independent scalar transcription of BlueSky's equations.
+"""MVP (uav_agent.resolution.mvp) against an independent scalar transcription of BlueSky.
+
 
 The reference below is written from BlueSky's statebased.py / mvp.py equations with plain
 Python floats and one loop per intruder, sharing no code with the module under test.
@@ -11,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from uav_agent.mvp import (
+from uav_agent.resolution.mvp import (
     HEAD_ON_GUARD_M,
     MvpInputError,
     MvpMode,

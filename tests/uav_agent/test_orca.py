@@ -1,4 +1,4 @@
-"""ORCA (uav_agent.orca): half-planes, the LPs, and the velocity on 10,000 seeded cases."""
+"""ORCA (uav_agent.resolution.orca): half-planes, the LPs, the velocity on 10,000 seeded cases."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from uav_agent.orca import (
+from uav_agent.resolution.orca import (
     HalfPlanes,
     OrcaInputError,
     heading_half_planes,

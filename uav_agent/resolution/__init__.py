@@ -6,6 +6,10 @@
 * :mod:`~uav_agent.resolution.paper`: the paper's method (:func:`resolve`,
   :class:`PaperResolver`);
 * :mod:`~uav_agent.resolution.geometry`: the exact velocity-space geometry it solves;
+* :mod:`~uav_agent.resolution.mvp`: BlueSky's MVP (:class:`MvpResolver`, resumed past CPA,
+  a :class:`Releasing` method);
+* :mod:`~uav_agent.resolution.orca`: ORCA (:class:`OrcaResolver`, recomputed every tick, a
+  :class:`Steering` method);
 * :func:`make_resolver`: a method by name.
 """
 
@@ -17,12 +21,16 @@ from uav_agent.resolution.base import (
     Advisory,
     Cost,
     NoneResolver,
+    Releasing,
     ResolutionMethod,
     Resolver,
     ResolverConfig,
+    Steering,
     Strategy,
 )
 from uav_agent.resolution.factory import make_resolver
+from uav_agent.resolution.mvp import MvpMode, MvpResolver
+from uav_agent.resolution.orca import OrcaResolver
 from uav_agent.resolution.paper import PaperResolver, resolve
 
 __all__ = [
@@ -30,11 +38,16 @@ __all__ = [
     "STRATEGIES",
     "Advisory",
     "Cost",
+    "MvpMode",
+    "MvpResolver",
     "NoneResolver",
+    "OrcaResolver",
     "PaperResolver",
+    "Releasing",
     "ResolutionMethod",
     "Resolver",
     "ResolverConfig",
+    "Steering",
     "Strategy",
     "make_resolver",
     "resolve",

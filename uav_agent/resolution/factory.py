@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 from uav_agent.resolution.base import NoneResolver, ResolutionMethod, Resolver, ResolverConfig
+from uav_agent.resolution.mvp import MvpResolver
+from uav_agent.resolution.orca import OrcaResolver
 from uav_agent.resolution.paper import PaperResolver
 
 __all__ = ["make_resolver"]
@@ -22,4 +24,8 @@ def make_resolver(method: ResolutionMethod | str, config: ResolverConfig) -> Res
         raise ValueError(f"method must be one of {allowed}, got {method!r}") from None
     if kind is ResolutionMethod.NONE:
         return NoneResolver(config)
+    if kind is ResolutionMethod.MVP:
+        return MvpResolver(config)
+    if kind is ResolutionMethod.ORCA:
+        return OrcaResolver(config)
     return PaperResolver(config)

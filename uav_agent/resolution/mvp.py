@@ -1,7 +1,7 @@
 """Modified Voltage Potential (MVP) conflict resolution, as BlueSky implements it.
 
-A baseline for the paper's velocity-obstacle method (:mod:`uav_agent.resolution`). The
-method is Eby's (M. S. Eby, "A self-organizational approach for resolving air traffic
+A baseline for the paper's velocity-obstacle method (:mod:`uav_agent.resolution.paper`).
+The method is Eby's (M. S. Eby, "A self-organizational approach for resolving air traffic
 conflicts", Lincoln Laboratory Journal 7(2), 1994) in the modified form of Hoekstra
 (J. M. Hoekstra, "Designing for safety: the free flight air traffic management concept",
 PhD thesis, TU Delft, 2002). The equations follow BlueSky (github.com/TUDelft-CNS-ATM/
@@ -63,21 +63,34 @@ its CPA (``d_h . v_rel_h > 0``), not in horizontal LoS (``|d_h| >= R``) and not
 that the own is still in conflict with stays held, whatever these say.
 
 All functions are pure and vectorised over intruders; time is not read from a clock.
+
+:class:`MvpResolver` is the method behind the :class:`~uav_agent.resolution.base.Resolver`
+protocol, as the guidance uses it (method ``mvp``): cooperative as BlueSky has it (each UAV
+of a pair takes the whole horizontal change), in the mode of ``ResolverConfig.mvp_mode``
+(default combined), in the box of the config, against the intruders the detector found in
+conflict for the velocity being resolved (its cone test is the same straight-line CPA test
+as :func:`detect_state_based`, with the vertical window added); it resumes by BlueSky's
+PastCPA rule (:meth:`MvpResolver.released`).
 """
 
 from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uav_agent.detection import ConflictInfo, IntruderSet
+from uav_agent.resolution.base import Advisory, ResolverConfig, Strategy, make_advisory
+
 __all__ = [
     "HEAD_ON_GUARD_M",
     "MvpInputError",
     "MvpMode",
+    "MvpResolver",
     "MvpResult",
     "StateBasedConflicts",
     "detect_state_based",
@@ -530,3 +543,99 @@ def past_cpa_resume(
     diff = np.abs((trk_int - trk_own + math.pi) % (2.0 * math.pi) - math.pi)
     bouncing = (diff < _BOUNCE_TRACK_RAD) & (dist < radius_m * margin)
     return np.asarray(past & ~hor_los & ~bouncing, dtype=np.bool_)
+
+
+_STRATEGY_OF_MODE = {
+    MvpMode.SPEED: Strategy.SPEED,
+    MvpMode.HEADING: Strategy.HEADING,
+    MvpMode.COMBINED: Strategy.COMPOUND,
+}
+
+
+class MvpResolver:
+    """BlueSky's MVP as the guidance uses it (see the module docstring).
+
+    Stateless between calls; ``escalate_from`` is ignored (MVP has one manoeuvre). The
+    advisory's strategy names the mode (combined is reported as "compound").
+
+    Raises:
+        ValueError: at construction, a parameter of ``config`` out of its range (an
+            :class:`MvpInputError`).
+    """
+
+    def __init__(self, config: ResolverConfig) -> None:
+        _check_positive(config.radius_m, "radius_m")
+        _check_positive(config.lookahead_s, "lookahead_s", allow_inf=True)
+        _check_positive(config.margin, "margin")
+        if not (config.dv_max_mps >= 0.0 and math.isfinite(config.dv_max_mps)):
+            raise MvpInputError(f"dv_max_mps must be finite and >= 0, got {config.dv_max_mps!r}")
+        if not 0.0 <= config.dheading_max_rad <= math.pi:
+            raise MvpInputError(
+                f"dheading_max_rad must be in [0, pi], got {config.dheading_max_rad!r}"
+            )
+        try:
+            self.mode = MvpMode(config.mvp_mode)
+        except ValueError:
+            allowed = ", ".join(m.value for m in MvpMode)
+            raise MvpInputError(
+                f"mvp_mode must be one of {allowed}, got {config.mvp_mode!r}"
+            ) from None
+        self.config = config
+
+    def resolve(
+        self,
+        p_own_m: FloatArray,
+        v_cmd_mps: FloatArray,
+        intruders: IntruderSet,
+        conflicts: Sequence[ConflictInfo],
+        *,
+        escalate_from: Strategy | None = None,
+    ) -> Advisory:
+        """The summed MVP change against the intruders of ``conflicts``, in the box.
+
+        NONE when MVP finds nothing to change (no conflict by its own state-based test,
+        or a pair exactly at its CPA, where the change is not finite).
+        """
+        cfg = self.config
+        wanted = {c.icao for c in conflicts}
+        rows = [k for k, icao in enumerate(intruders.icao) if icao in wanted]
+        p_own = np.asarray(p_own_m, dtype=np.float64)
+        v_cmd = np.asarray(v_cmd_mps, dtype=np.float64)
+        result = mvp_resolve(
+            p_own,
+            v_cmd,
+            intruders.p_m[rows].reshape(-1, 2),
+            intruders.v_mps[rows].reshape(-1, 2),
+            radius_m=cfg.radius_m,
+            lookahead_s=cfg.lookahead_s,
+            margin=cfg.margin,
+            mode=self.mode,
+            dv_max_mps=cfg.dv_max_mps,
+            dheading_max_rad=cfg.dheading_max_rad,
+        )
+        indices = tuple(rows[i] for i in result.conflict_indices)
+        moved = result.dv_mps != 0.0 or result.dheading_rad != 0.0
+        strategy = _STRATEGY_OF_MODE[self.mode] if indices and moved else Strategy.NONE
+        return make_advisory(
+            cfg,
+            strategy,
+            p_own,
+            v_cmd,
+            result.v_new_mps,
+            indices if strategy is not Strategy.NONE else (),
+            intruders,
+        )
+
+    def released(self, p_own_m: FloatArray, v_cmd_mps: FloatArray, intruders: IntruderSet) -> bool:
+        """BlueSky's PastCPA for every one of ``intruders`` (:func:`past_cpa_resume`)."""
+        if len(intruders) == 0:
+            return True
+        free = past_cpa_resume(
+            p_own_m,
+            v_cmd_mps,
+            intruders.p_m,
+            intruders.v_mps,
+            radius_m=self.config.radius_m,
+            margin=self.config.margin,
+        )
+        return bool(free.all())

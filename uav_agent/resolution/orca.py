@@ -1,6 +1,7 @@
 """ORCA, optimal reciprocal collision avoidance, as pure 2-D velocity-space maths.
 
-A baseline for the paper's velocity-obstacle method (:mod:`uav_agent.resolution`). After
+A baseline for the paper's velocity-obstacle method (:mod:`uav_agent.resolution.paper`).
+After
 J. van den Berg, S. J. Guy, M. Lin and D. Manocha, "Reciprocal n-Body Collision
 Avoidance", ISRR 2009, and the RVO2 library (github.com/snape/RVO2, ``src/Agent.cc``:
 ``computeNewVelocity``, ``linearProgram1/2/3``). This is an independent re-implementation
@@ -31,8 +32,9 @@ could not satisfy and LP-3 (:func:`linear_program_3`) takes over from there: it 
 the largest violation of the soft lines (a 3-D LP in (v, t) solved as a sequence of 2-D LPs
 on bisector lines, as RVO2 does), keeping ``n_fixed`` leading lines hard.
 
-Manoeuvre box (:func:`orca_velocity`), around the current ground speed s and track h:
-``|dv| <= dv_max`` and ``|dheading| <= dheading_max``, and ``s + dv >= 0``.
+Manoeuvre box (:func:`orca_velocity`), around the ground speed s and track h of the
+current velocity (or of the ``box_velocity`` given): ``|dv| <= dv_max`` and
+``|dheading| <= dheading_max``, and ``s + dv >= 0``.
 
 * Convex, in the LP: the upper speed bound becomes the circle ``|v| <= min(speed_max,
   s + dv_max)``; a heading limit below 90 deg becomes two hard half-planes through the
@@ -48,20 +50,33 @@ Degenerate inputs, handled without dividing by zero: a neighbour at the own posi
 or a relative velocity exactly at the cut-off centre in the collision case gets a unit
 vector of ``-d / |d|`` or east. Lines closer to parallel than ``PARALLEL_EPS`` (sine of the
 angle) are treated as parallel.
+
+:class:`OrcaResolver` is the method behind the :class:`~uav_agent.resolution.base.Resolver`
+protocol (method ``orca``): each UAV takes half (``share`` 0.5, against every neighbour: from
+ADS-B alone a UAV cannot tell who else avoids), radius ``R * margin``, time horizon
+``ResolverConfig.orca_tau_s`` (default the look-ahead), the box of the config around the
+preferred velocity (the direct-to-goal velocity the guidance passes), speed at most the
+preferred speed plus ``dv_max``. It is a :class:`~uav_agent.resolution.base.Steering`
+method: the guidance calls :meth:`OrcaResolver.steer` at every tick of a resolution.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uav_agent.detection import ConflictInfo, IntruderSet
+from uav_agent.resolution.base import Advisory, ResolverConfig, Strategy, make_advisory
+
 __all__ = [
     "PARALLEL_EPS",
     "HalfPlanes",
     "OrcaInputError",
+    "OrcaResolver",
     "OrcaResult",
     "heading_half_planes",
     "linear_program_1",
@@ -425,6 +440,7 @@ def orca_velocity(
     share: float = 0.5,
     dv_max_mps: float = math.inf,
     dheading_max_rad: float = math.pi,
+    box_velocity: ArrayLike | None = None,
 ) -> OrcaResult:
     """ORCA's new velocity for the own UAV: nearest ``v_pref`` in all ORCA half-planes.
 
@@ -437,6 +453,9 @@ def orca_velocity(
             (math.inf for none).
         dheading_max_rad: box: largest track change, rad, in [0, pi]; applied as half-planes
             only below pi/2 (see the module docstring).
+        box_velocity: the velocity whose ground speed s and track h the box is around,
+            (2,) or (3,), m/s; None (the default) for ``v_own`` (a caller that keeps its
+            manoeuvres within a box around its nominal course passes that course here).
 
     Returns:
         An :class:`OrcaResult`.
@@ -461,8 +480,9 @@ def orca_velocity(
         time_step_s=time_step_s,
         share=share,
     )
-    s = math.hypot(float(vo[0]), float(vo[1]))
-    h = math.atan2(float(vo[0]), float(vo[1])) if s > 0.0 else 0.0
+    vb = vo if box_velocity is None else _vec(box_velocity, "box_velocity")
+    s = math.hypot(float(vb[0]), float(vb[1]))
+    h = math.atan2(float(vb[0]), float(vb[1])) if s > 0.0 else 0.0
     radius = min(speed_max_mps, s + dv_max_mps)
     n_fixed = 0
     if s > 0.0 and dheading_max_rad < 0.5 * math.pi:
@@ -480,3 +500,98 @@ def orca_velocity(
         unit = v / speed if speed > 0.0 else np.array([math.sin(h), math.cos(h)])
         v_new = unit * floor
     return OrcaResult(v_new, feasible, floored, v, lines, n_fixed)
+
+
+ORCA_SHARE = 0.5
+"""The own UAV's part of every pair's avoidance in :class:`OrcaResolver` (reciprocal)."""
+
+
+class OrcaResolver:
+    """ORCA as the guidance uses it (see the module docstring).
+
+    Stateless between calls. The advisory's strategy is "compound" (ORCA changes speed
+    and heading together), "infeasible" when the half-planes and the box have no common
+    velocity (the LP-3 velocity is flown), "none" when the preferred velocity is flown
+    unchanged; its dv and dheading are from the preferred velocity.
+
+    Raises:
+        ValueError: at construction, a parameter of ``config`` out of its range (an
+            :class:`OrcaInputError`; the time horizon must be finite, so an infinite
+            look-ahead needs ``orca_tau_s``).
+    """
+
+    def __init__(self, config: ResolverConfig) -> None:
+        _positive(config.radius_m, "radius_m")
+        _positive(config.margin, "margin")
+        tau = config.lookahead_s if config.orca_tau_s is None else config.orca_tau_s
+        _positive(tau, "orca_tau_s (default: lookahead_s)")
+        if not (config.dv_max_mps >= 0.0 and math.isfinite(config.dv_max_mps)):
+            raise OrcaInputError(f"dv_max_mps must be finite and >= 0, got {config.dv_max_mps!r}")
+        if not 0.0 <= config.dheading_max_rad <= math.pi:
+            raise OrcaInputError(
+                f"dheading_max_rad must be in [0, pi], got {config.dheading_max_rad!r}"
+            )
+        self.tau_s = tau
+        self.config = config
+
+    def resolve(
+        self,
+        p_own_m: FloatArray,
+        v_cmd_mps: FloatArray,
+        intruders: IntruderSet,
+        conflicts: Sequence[ConflictInfo],
+        *,
+        escalate_from: Strategy | None = None,
+    ) -> Advisory:
+        """:meth:`steer` from ``v_cmd_mps`` with ``v_cmd_mps`` preferred (one decision)."""
+        return self.steer(p_own_m, v_cmd_mps, v_cmd_mps, intruders)
+
+    def steer(
+        self,
+        p_own_m: FloatArray,
+        v_own_mps: FloatArray,
+        v_pref_mps: FloatArray,
+        intruders: IntruderSet,
+    ) -> Advisory:
+        """ORCA's velocity now, against the neighbours that could come within reach.
+
+        The neighbours are the intruders that could come within ``R * margin`` within the
+        time horizon at the fastest allowed speed; ``conflict_indices`` are the rows of
+        ``intruders`` whose ORCA half-plane the preferred velocity violates.
+        """
+        cfg = self.config
+        p_own = np.asarray(p_own_m, dtype=np.float64)
+        v_pref = np.asarray(v_pref_mps, dtype=np.float64)
+        pref_speed = math.hypot(float(v_pref[0]), float(v_pref[1]))
+        speed_max = pref_speed + cfg.dv_max_mps
+        reach = cfg.radius_m * cfg.margin
+        D = intruders.p_m - p_own
+        dist = np.hypot(D[:, 0], D[:, 1])
+        v_int = np.hypot(intruders.v_mps[:, 0], intruders.v_mps[:, 1])
+        rows = np.flatnonzero(dist < reach + (speed_max + v_int) * self.tau_s)
+        if len(rows) == 0 or speed_max <= 0.0:
+            return make_advisory(cfg, Strategy.NONE, p_own, v_pref, v_pref, (), intruders)
+        result = orca_velocity(
+            p_own,
+            v_own_mps,
+            v_pref,
+            intruders.p_m[rows],
+            intruders.v_mps[rows],
+            radius_m=reach,
+            tau_s=self.tau_s,
+            speed_max_mps=speed_max,
+            share=ORCA_SHARE,
+            dv_max_mps=cfg.dv_max_mps,
+            dheading_max_rad=cfg.dheading_max_rad,
+            box_velocity=v_pref,
+        )
+        lines = result.half_planes
+        violated = lines.violation(v_pref)[result.n_fixed :] > 0.0
+        indices = tuple(int(rows[k]) for k in np.flatnonzero(violated))
+        if np.array_equal(result.v_new_mps, v_pref):
+            strategy = Strategy.NONE
+        elif result.lp2_feasible:
+            strategy = Strategy.COMPOUND
+        else:
+            strategy = Strategy.INFEASIBLE
+        return make_advisory(cfg, strategy, p_own, v_pref, result.v_new_mps, indices, intruders)
