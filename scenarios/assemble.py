@@ -22,7 +22,7 @@ from uav_agent.core import AgentConfig
 from uav_agent.guidance import GuidanceConfig
 from uav_agent.kinematics import Limits
 from uav_agent.process import AgentProcessConfig
-from uav_agent.resolution import Cost, Strategy
+from uav_agent.resolution import Cost, ResolutionMethod, Strategy
 
 __all__ = [
     "agent_config",
@@ -110,6 +110,7 @@ def agent_config(scenario: Scenario, uav_id: str) -> AgentConfig:
             margin=res.margin,
             priority=tuple(Strategy(p) for p in res.priority),
             hold_s=res.hold_s,
+            method=ResolutionMethod(uav.method_in(res)),
         ),
         limits=Limits(
             turn_rate_max_radps=math.radians(perf.turn_rate_max_dps),

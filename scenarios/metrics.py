@@ -43,6 +43,10 @@ Path length
     (0 once arrived within the arrival radius, so a UAV cut short by the end of
     the run is not credited with a short path). For an intruder nominal is the
     flown length and extra is 0.
+Method
+    Per aircraft ``method``: the resolution method a UAV flew (its scenario
+    entry's ``method``, else ``resolution.method``, else ``paper``); None for
+    an intruder.
 Tracking
     Every :class:`~scenarios.record.TrackSample` is matched to its target by
     ICAO address (``record.icao_of``, else the scenario entry's ``icao``) and
@@ -340,6 +344,16 @@ def _scenario_entries(scenario: Mapping[str, Any]) -> dict[str, tuple[str, Mappi
     return out
 
 
+def _method_of(scenario: Mapping[str, Any], entry: Mapping[str, Any]) -> str:
+    """The resolution method a UAV flew: its own, else the scenario's (default paper)."""
+    own = entry.get("method")
+    if isinstance(own, str):
+        return own
+    resolution = scenario.get("resolution")
+    method = resolution.get("method") if isinstance(resolution, Mapping) else None
+    return method if isinstance(method, str) else "paper"
+
+
 def _xy(value: Any) -> FloatArray | None:
     if value is None:
         return None
@@ -605,6 +619,7 @@ def summarise(
             nominal, remaining, extra = path_m, None, 0.0
         aircraft[aircraft_id] = {
             "kind": kind,
+            "method": _method_of(scenario_dict, entry_scn) if kind == "uav" else None,
             "icao": icao_of.get(aircraft_id),
             "min_separation_m": _finite_or_none(min_sep_of[aircraft_id]),
             "conflicts": conflicts[aircraft_id],

@@ -467,6 +467,7 @@ def format_table(summary: Mapping[str, Any]) -> str:
         "id",
         "kind",
         "icao",
+        "method",
         "min sep km",
         "conflicts",
         "resolutions",
@@ -484,6 +485,7 @@ def format_table(summary: Mapping[str, Any]) -> str:
                 aircraft_id,
                 str(a.get("kind", "")),
                 str(a.get("icao") or "-"),
+                str(a.get("method") or "-"),
                 _num(None if min_sep is None else min_sep / 1000.0, ".3f"),
                 str(len(a.get("conflicts") or [])),
                 _strategies(list(a.get("resolutions") or [])),
@@ -498,7 +500,7 @@ def format_table(summary: Mapping[str, Any]) -> str:
         f"steps {summary.get('steps', '-')}",
         "",
     ]
-    table = _align(rows, right={3, 4, 7})
+    table = _align(rows, right={4, 5, 8})
     lines.append(table[0])
     lines.append("-" * max(len(t) for t in table))
     lines.extend(table[1:])

@@ -28,7 +28,12 @@ in every name)::
                   cost: paper | normalised [paper], margin >= 1 [1.1],
                   priority: non-empty list of distinct names from
                             speed, heading, compound [speed, heading, compound],
-                  hold_s >= 0 (minimum time a resolution is held) [10]}
+                  hold_s >= 0 (minimum time a resolution is held) [10],
+                  method: none | paper | mvp | orca [paper]}
+                  (the resolution method every UAV flies unless its own
+                  ``method`` says otherwise: paper, Tong et al. 2023; mvp,
+                  BlueSky's Modified Voltage Potential; orca, reciprocal
+                  velocity obstacles; none, no avoidance)
     adsb:        {loss in [0, 1] [0], latency_s [0], latency_jitter_s [0],
                   position_noise_m [0],
                   surveillance_range_m > 0 or null [null: unlimited]}
@@ -38,7 +43,9 @@ in every name)::
                   bit-identical to filterpy's; ukf: filterpy itself, the reference)
     performance: {turn_rate_max_dps [3.0], accel_mps2 [2.0]}
     uavs: (required, non-empty list of)
-      {id, icao?, callsign?, start_m: [x, y], alt_m, heading_deg, speed_mps, goal_m: [x, y]}
+      {id, icao?, callsign?, start_m: [x, y], alt_m, heading_deg, speed_mps, goal_m: [x, y],
+       method: one of resolution.method's names or null [null: resolution.method]}
+      (a per-UAV method makes a mixed fleet)
     intruders: (optional list of)
       {id, icao?, callsign?, start_m, alt_m, heading_deg, speed_mps,
        turn_rate_dps [0], waypoints_m [[]], speed_changes [[]] of {t_s, speed_mps}}
@@ -96,6 +103,7 @@ from broadcaster.config import (
     show,
     to_data,
 )
+from uav_agent.resolution import ResolutionMethod
 
 __all__ = [
     "ADS_B_ALT_MAX_M",
@@ -138,6 +146,7 @@ STRATEGIES = ("speed", "heading", "compound")
 CLOCKS = ("lockstep", "realtime")
 COSTS = ("paper", "normalised")
 FILTERS = ("ukf-batched", "ukf", "ekf", "kf")
+METHODS: tuple[str, ...] = tuple(m.value for m in ResolutionMethod)
 
 _NAME_RE = re.compile(r"[A-Za-z0-9_-]+")
 _ICAO_RE = re.compile(r"[0-9A-Fa-f]{6}")
@@ -278,6 +287,9 @@ class ResolutionConfig:
         allowed=f"non-empty list of distinct names from {', '.join(STRATEGIES)}",
     )
     hold_s: float = setting(default=10.0, ge=0.0, unit="s", doc="minimum time a resolution is held")
+    method: str = setting(
+        default="paper", choices=METHODS, doc="every UAV's method unless it names its own"
+    )
 
     @property
     def dheading_max_rad(self) -> float:
@@ -345,6 +357,7 @@ class UavSpec:
     heading_deg: float = setting(ge=0.0, lt=360.0, unit="deg")
     speed_mps: float = setting(gt=0.0, unit="m/s")
     goal_m: tuple[float, float] = setting(check=_point, allowed="[x, y]", unit="m")
+    method: str | None = setting(default=None, choices=METHODS, doc="null: resolution.method")
 
     kind: ClassVar[str] = "uav"
 
@@ -370,6 +383,10 @@ class UavSpec:
     def velocity_mps(self) -> tuple[float, float]:
         """Initial (vx east, vy north), m/s."""
         return _velocity(self.heading_deg, self.speed_mps)
+
+    def method_in(self, resolution: ResolutionConfig) -> str:
+        """The resolution method this UAV flies: its own, else the scenario's."""
+        return self.method if self.method is not None else resolution.method
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,4 @@
-"""MVP (uav_agent.resolution.mvp) against an independent scalar transcription of BlueSky.
-
+"""MVP (uav_agent.resolution.mvp) against a scalar transcription of BlueSky's equations.
 
 The reference below is written from BlueSky's statebased.py / mvp.py equations with plain
 Python floats and one loop per intruder, sharing no code with the module under test.

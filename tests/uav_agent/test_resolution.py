@@ -657,8 +657,10 @@ def test_none_resolver_returns_the_command_unchanged() -> None:
 
 
 def test_make_resolver_rejects_an_unknown_method_naming_the_allowed_ones() -> None:
-    with pytest.raises(ValueError, match=r"method must be one of none, paper, got 'orca'"):
-        make_resolver("orca", ResolverConfig())
+    allowed = ", ".join(m.value for m in ResolutionMethod)
+    with pytest.raises(ValueError, match=rf"method must be one of {allowed}, got 'bluesky'") as e:
+        make_resolver("bluesky", ResolverConfig())
+    assert all(name in str(e.value) for name in ("none", "paper", "mvp", "orca"))
     with pytest.raises(ValueError, match="cost"):
         make_resolver("paper", ResolverConfig(cost="cheap"))  # type: ignore[arg-type]
     assert isinstance(make_resolver("paper", ResolverConfig()), PaperResolver)
