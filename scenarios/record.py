@@ -185,7 +185,7 @@ class Event:
 
     ``kind`` is one of :data:`EVENT_KINDS`; ``data`` by kind:
     ``conflict_detected`` {intruder (icao), t_cpa_s (absolute sim time), miss_m},
-    ``conflict_cleared`` {intruder}, ``resolution`` {strategy, dv_mps,
+    ``conflict_cleared`` {intruder}, ``resolution`` {method, strategy, dv_mps,
     dheading_deg, intruders (list of icao)}, ``resume`` {}, ``track_started`` /
     ``track_dropped`` {icao}, ``arrived`` {}, ``los`` {intruder}.
     Unknown kinds are kept and written, not rejected: a newer agent may emit more.
