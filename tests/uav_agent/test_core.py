@@ -142,6 +142,7 @@ def test_events_and_truth_keep_their_wire_form():
     assert list(first["conflict_detected"]) == ["kind", "intruder", "t_cpa_s", "miss_m", "los"]
     assert list(first["resolution"]) == [
         "kind",
+        "method",
         "strategy",
         "dv_mps",
         "dheading_deg",
@@ -149,6 +150,7 @@ def test_events_and_truth_keep_their_wire_form():
     ]
     assert first["resolution"]["intruders"] == ["222222"]
     assert isinstance(first["resolution"]["strategy"], str)
+    assert first["resolution"]["method"] == "paper"
     truth = west.step(60.1).truth.to_wire()
     assert list(truth) == [
         "x_m",
