@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 import yaml
 
+from scenarios.generate import SUPER_SIZES, cas_to_tas_mps, super_conflict, super_header
 from scenarios.schema import (
     LIBRARY_DIR,
     IntruderSpec,
@@ -48,6 +49,11 @@ EXPECTED_LIBRARY = {
     "showcase_heading",
     "showcase_heading_pair",
     "showcase_speed",
+    "super4",
+    "super8",
+    "super16",
+    "super20",
+    "super32",
     "tracking_5_1",
 }
 
@@ -569,6 +575,42 @@ def test_converging20_field(library):
     assert n_uav >= 10, "a converging field must have conflicts to resolve"
     text = (LIBRARY_DIR / "converging20.yaml").read_text(encoding="utf-8")
     assert f"{n_uav} of the 190 UAV" in text and f"{n_int} of the 60 UAV-intruder" in text
+
+
+# ----------------------------------------------------------------------------- super<n>
+
+
+@pytest.mark.parametrize("n", SUPER_SIZES)
+def test_super_file_is_the_generators_output(n):
+    path = LIBRARY_DIR / f"super{n}.yaml"
+    assert path.read_text(encoding="utf-8").startswith(super_header(n)), (
+        "regenerate: python -m scenarios.generate --library"
+    )
+    assert load_scenario(path) == parse_scenario(super_conflict(n), source="x")
+
+
+@pytest.mark.parametrize("n", SUPER_SIZES)
+def test_super_every_pair_loses_separation_on_straight_lines(library, n):
+    """BlueSky's SUPER: all aimed at the centre at one speed, so every pair meets there."""
+    s = library[f"super{n}"]
+    assert len(s.uavs) == n
+    speeds = {u.speed_mps for u in s.uavs}
+    assert len(speeds) == 1
+    for u in s.uavs:
+        assert math.dist(u.start_m, (0.0, 0.0)) == pytest.approx(0.5 * 111319.0, abs=0.1)
+        assert u.goal_m == pytest.approx((-u.start_m[0], -u.start_m[1]), abs=0.2)
+        v = velocity(u.heading_deg, u.speed_mps)
+        to_centre = -np.asarray(u.start_m) / np.linalg.norm(u.start_m)
+        assert v / np.linalg.norm(v) == pytest.approx(to_centre, abs=1e-6)
+    assert s.separation.horizontal_m == pytest.approx(9260.0)
+    assert s.detection.lookahead_s == 300.0
+
+
+def test_super_speed_is_200_kt_cas_at_fl200():
+    # ISA: 200 kt CAS at 20,000 ft is about 270.6 kt TAS (139.2 m/s).
+    assert cas_to_tas_mps(200 * 1852 / 3600, 6096.0) == pytest.approx(139.2, abs=0.05)
+    # At sea level TAS is CAS, to the rounding of the ISA constants.
+    assert cas_to_tas_mps(200 * 1852 / 3600, 0.0) == pytest.approx(200 * 1852 / 3600, rel=1e-6)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,210 @@
+# super32: BlueSky's SUPER 32 synthetic conflict, 32 UAVs aimed at one point.
+# GENERATED, do not edit by hand: `python -m scenarios.generate --library` writes it
+# from scenarios.generate.super_conflict, and a test checks the file equals its output.
+# Geometry of bluesky/stack/synthetic.py SUPER: a ring of 0.5 deg of latitude
+# (55.66 km), aircraft i at 360 i / 32 deg from south towards east, heading for the
+# centre at 200 kt CAS at FL200 (139.2 m/s TAS in the ISA); the goal of
+# each is the antipode of its start. R = 5 NM, 1000 ft, look-ahead 300 s (BlueSky's
+# defaults); |dv| <= 28 m/s, |dheading| <= 45 deg (the paper's). The duration is
+# 1.3 times the straight crossing. Unresolved, every pair loses separation.
+name: super32
+description: 'BlueSky''s SUPER 32: 32 UAVs on a 55.66 km ring, all aimed at the centre
+  at 200 kt CAS, FL200; R = 5 NM (generated).'
+seed: 0
+duration_s: 1040.0
+step_s: 0.5
+separation: {horizontal_m: 9260.0, vertical_m: 304.8}
+detection: {lookahead_s: 300.0}
+uavs:
+- id: sup00
+  start_m: [0.0, -55659.5]
+  alt_m: 6096.0
+  heading_deg: 0.0
+  speed_mps: 139.2
+  goal_m: [-0.0, 55659.5]
+- id: sup01
+  start_m: [10858.6, -54590.0]
+  alt_m: 6096.0
+  heading_deg: 348.75
+  speed_mps: 139.2
+  goal_m: [-10858.6, 54590.0]
+- id: sup02
+  start_m: [21300.0, -51422.7]
+  alt_m: 6096.0
+  heading_deg: 337.5
+  speed_mps: 139.2
+  goal_m: [-21300.0, 51422.7]
+- id: sup03
+  start_m: [30922.8, -46279.2]
+  alt_m: 6096.0
+  heading_deg: 326.25
+  speed_mps: 139.2
+  goal_m: [-30922.8, 46279.2]
+- id: sup04
+  start_m: [39357.2, -39357.2]
+  alt_m: 6096.0
+  heading_deg: 315.0
+  speed_mps: 139.2
+  goal_m: [-39357.2, 39357.2]
+- id: sup05
+  start_m: [46279.2, -30922.8]
+  alt_m: 6096.0
+  heading_deg: 303.75
+  speed_mps: 139.2
+  goal_m: [-46279.2, 30922.8]
+- id: sup06
+  start_m: [51422.7, -21300.0]
+  alt_m: 6096.0
+  heading_deg: 292.5
+  speed_mps: 139.2
+  goal_m: [-51422.7, 21300.0]
+- id: sup07
+  start_m: [54590.0, -10858.6]
+  alt_m: 6096.0
+  heading_deg: 281.25
+  speed_mps: 139.2
+  goal_m: [-54590.0, 10858.6]
+- id: sup08
+  start_m: [55659.5, -0.0]
+  alt_m: 6096.0
+  heading_deg: 270.0
+  speed_mps: 139.2
+  goal_m: [-55659.5, 0.0]
+- id: sup09
+  start_m: [54590.0, 10858.6]
+  alt_m: 6096.0
+  heading_deg: 258.75
+  speed_mps: 139.2
+  goal_m: [-54590.0, -10858.6]
+- id: sup10
+  start_m: [51422.7, 21300.0]
+  alt_m: 6096.0
+  heading_deg: 247.5
+  speed_mps: 139.2
+  goal_m: [-51422.7, -21300.0]
+- id: sup11
+  start_m: [46279.2, 30922.8]
+  alt_m: 6096.0
+  heading_deg: 236.25
+  speed_mps: 139.2
+  goal_m: [-46279.2, -30922.8]
+- id: sup12
+  start_m: [39357.2, 39357.2]
+  alt_m: 6096.0
+  heading_deg: 225.0
+  speed_mps: 139.2
+  goal_m: [-39357.2, -39357.2]
+- id: sup13
+  start_m: [30922.8, 46279.2]
+  alt_m: 6096.0
+  heading_deg: 213.75
+  speed_mps: 139.2
+  goal_m: [-30922.8, -46279.2]
+- id: sup14
+  start_m: [21300.0, 51422.7]
+  alt_m: 6096.0
+  heading_deg: 202.5
+  speed_mps: 139.2
+  goal_m: [-21300.0, -51422.7]
+- id: sup15
+  start_m: [10858.6, 54590.0]
+  alt_m: 6096.0
+  heading_deg: 191.25
+  speed_mps: 139.2
+  goal_m: [-10858.6, -54590.0]
+- id: sup16
+  start_m: [0.0, 55659.5]
+  alt_m: 6096.0
+  heading_deg: 180.0
+  speed_mps: 139.2
+  goal_m: [-0.0, -55659.5]
+- id: sup17
+  start_m: [-10858.6, 54590.0]
+  alt_m: 6096.0
+  heading_deg: 168.75
+  speed_mps: 139.2
+  goal_m: [10858.6, -54590.0]
+- id: sup18
+  start_m: [-21300.0, 51422.7]
+  alt_m: 6096.0
+  heading_deg: 157.5
+  speed_mps: 139.2
+  goal_m: [21300.0, -51422.7]
+- id: sup19
+  start_m: [-30922.8, 46279.2]
+  alt_m: 6096.0
+  heading_deg: 146.25
+  speed_mps: 139.2
+  goal_m: [30922.8, -46279.2]
+- id: sup20
+  start_m: [-39357.2, 39357.2]
+  alt_m: 6096.0
+  heading_deg: 135.0
+  speed_mps: 139.2
+  goal_m: [39357.2, -39357.2]
+- id: sup21
+  start_m: [-46279.2, 30922.8]
+  alt_m: 6096.0
+  heading_deg: 123.75
+  speed_mps: 139.2
+  goal_m: [46279.2, -30922.8]
+- id: sup22
+  start_m: [-51422.7, 21300.0]
+  alt_m: 6096.0
+  heading_deg: 112.5
+  speed_mps: 139.2
+  goal_m: [51422.7, -21300.0]
+- id: sup23
+  start_m: [-54590.0, 10858.6]
+  alt_m: 6096.0
+  heading_deg: 101.25
+  speed_mps: 139.2
+  goal_m: [54590.0, -10858.6]
+- id: sup24
+  start_m: [-55659.5, 0.0]
+  alt_m: 6096.0
+  heading_deg: 90.0
+  speed_mps: 139.2
+  goal_m: [55659.5, -0.0]
+- id: sup25
+  start_m: [-54590.0, -10858.6]
+  alt_m: 6096.0
+  heading_deg: 78.75
+  speed_mps: 139.2
+  goal_m: [54590.0, 10858.6]
+- id: sup26
+  start_m: [-51422.7, -21300.0]
+  alt_m: 6096.0
+  heading_deg: 67.5
+  speed_mps: 139.2
+  goal_m: [51422.7, 21300.0]
+- id: sup27
+  start_m: [-46279.2, -30922.8]
+  alt_m: 6096.0
+  heading_deg: 56.25
+  speed_mps: 139.2
+  goal_m: [46279.2, 30922.8]
+- id: sup28
+  start_m: [-39357.2, -39357.2]
+  alt_m: 6096.0
+  heading_deg: 45.0
+  speed_mps: 139.2
+  goal_m: [39357.2, 39357.2]
+- id: sup29
+  start_m: [-30922.8, -46279.2]
+  alt_m: 6096.0
+  heading_deg: 33.75
+  speed_mps: 139.2
+  goal_m: [30922.8, 46279.2]
+- id: sup30
+  start_m: [-21300.0, -51422.7]
+  alt_m: 6096.0
+  heading_deg: 22.5
+  speed_mps: 139.2
+  goal_m: [21300.0, 51422.7]
+- id: sup31
+  start_m: [-10858.6, -54590.0]
+  alt_m: 6096.0
+  heading_deg: 11.25
+  speed_mps: 139.2
+  goal_m: [10858.6, 54590.0]
