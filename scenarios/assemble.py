@@ -18,7 +18,7 @@ from broadcaster.geo import GeoOrigin
 from scenarios.schema import IntruderSpec, Scenario, ScenarioError, UavSpec
 from traffic_gen.process import TrafficConfig, TrafficProcessConfig
 from traffic_gen.script import IntruderScript
-from uav_agent.core import AgentConfig
+from uav_agent.core import AgentConfig, ArrivalAction
 from uav_agent.guidance import GuidanceConfig
 from uav_agent.kinematics import Limits
 from uav_agent.process import AgentProcessConfig
@@ -122,6 +122,7 @@ def agent_config(scenario: Scenario, uav_id: str) -> AgentConfig:
         filter_name=trk.filter,
         track_timeout_s=trk.track_timeout_s,
         surveillance_range_m=scenario.adsb.surveillance_range_m,
+        on_arrival=ArrivalAction(scenario.on_arrival_of(uav)),
     )
 
 

@@ -6,6 +6,10 @@ lockstep node, so the same outputs (tests/integration checks that a run gives
 the same trajectories both ways). Used by benchmarks as a baseline without
 Zenoh and processes, and for parameter sweeps that would take too long as
 full runs.
+
+Scoring is the recorder's: only aircraft on the air at a step (with truth
+there) are compared, so a landed UAV leaves `min_separation_m`, `los_pairs`
+and `truth` from the tick after its arrival.
 """
 
 from __future__ import annotations
@@ -59,9 +63,10 @@ def run_in_process(scenario: Scenario | dict[str, Any]) -> InProcessResult:
             strategies[agent.config.id] += [
                 str(e.strategy) for e in out.events if isinstance(e, Resolution)
             ]
-            positions.append(
-                (agent.config.id, "uav", out.truth.x_m, out.truth.y_m, out.truth.alt_m)
-            )
+            if out.truth is not None:  # a landed UAV is no longer an aircraft
+                positions.append(
+                    (agent.config.id, "uav", out.truth.x_m, out.truth.y_m, out.truth.alt_m)
+                )
         if traffic is not None:
             frames, intruders = traffic.step(t_s)
             sent += [(f.icao, f.frame, f.seq, f.t_sent_s, f.tile) for f in frames]

@@ -80,6 +80,7 @@ __all__ = [
     "separation_series",
     "summarise",
     "truth_grid",
+    "without_landed",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -156,6 +157,23 @@ def truth_grid(truth: Sequence[TruthSample]) -> TruthGrid:
         pos_m=grid[:, :, 0:3],
         vel_mps=grid[:, :, 3:6],
     )
+
+
+def without_landed(grid: TruthGrid, landed_at_s: Mapping[str, float]) -> TruthGrid:
+    """``grid`` with every aircraft of ``landed_at_s`` (id -> landing time, s) NaN after it.
+
+    A landed aircraft is no longer on the air: its samples after the landing
+    time (matched to the microsecond) are dropped; ids not in the grid are ignored.
+    """
+    pos = grid.pos_m.copy()
+    vel = grid.vel_mps.copy()
+    for aircraft_id, t_s in landed_at_s.items():
+        if aircraft_id in grid.ids:
+            j = grid.index_of(aircraft_id)
+            after = grid.time_keys > _time_key(np.asarray([t_s]))[0]
+            pos[after, j] = np.nan
+            vel[after, j] = np.nan
+    return TruthGrid(grid.times_s, grid.time_keys, grid.ids, grid.kinds, pos, vel)
 
 
 def pair_kind(kind_a: str, kind_b: str) -> str:
@@ -475,7 +493,11 @@ def summarise(
     Raises ``ValueError`` when ``separation.horizontal_m`` is missing or not > 0.
     """
     horizontal_m, vertical_m = _separation_minima(scenario_dict)
-    grid = truth_grid(record.truth)
+    landed_at_s: dict[str, float] = {}
+    for e in record.events:
+        if e.kind == "arrived" and e.data.get("action") == "land":
+            landed_at_s[e.id] = min(e.t_s, landed_at_s.get(e.id, e.t_s))
+    grid = without_landed(truth_grid(record.truth), landed_at_s)
     entries = _scenario_entries(scenario_dict)
 
     # ---- aircraft table: every id seen anywhere
@@ -537,6 +559,7 @@ def summarise(
     conflicts: dict[str, list[dict[str, Any]]] = {i: [] for i in ids}
     resolutions: dict[str, list[dict[str, Any]]] = {i: [] for i in ids}
     arrival: dict[str, float] = {}
+    arrival_action: dict[str, str] = {}
     los_reported: dict[str, int] = {i: 0 for i in ids}
     for e in events:
         if e.id not in kinds:
@@ -564,6 +587,8 @@ def summarise(
             )
         elif e.kind == "arrived":
             arrival.setdefault(e.id, e.t_s)
+            if isinstance(e.data.get("action"), str):
+                arrival_action.setdefault(e.id, e.data["action"])
         elif e.kind == "los":
             los_reported[e.id] += 1
 
@@ -612,6 +637,7 @@ def summarise(
             "los_reported": los_reported[aircraft_id],
             "arrived": arrived,
             "arrival_time_s": arrival.get(aircraft_id),
+            "arrival_action": arrival_action.get(aircraft_id),
             "path_length_m": path_m,
             "nominal_path_length_m": nominal,
             "remaining_to_goal_m": remaining,

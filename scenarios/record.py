@@ -23,7 +23,8 @@ File formats
 ------------
 ``trajectories.csv``
     Header ``t_s,id,kind,x_m,y_m,alt_m,vx_mps,vy_mps,vz_mps,heading_deg,speed_mps``,
-    rows sorted by ``(t_s, id)``, ``t_s`` with 6 decimals, every other number
+    one row per aircraft on the air per step (a UAV that landed has no rows
+    after its arrival), rows sorted by ``(t_s, id)``, ``t_s`` with 6 decimals, every other number
     with 3 decimals (mm, mm/s, milli-degree), ``-0.000`` written as ``0.000``,
     ``\\n`` line ends. Two identical runs give byte-identical files whatever the
     order in which samples arrived.
@@ -187,7 +188,7 @@ class Event:
     ``conflict_detected`` {intruder (icao), t_cpa_s (absolute sim time), miss_m},
     ``conflict_cleared`` {intruder}, ``resolution`` {strategy, dv_mps,
     dheading_deg, intruders (list of icao)}, ``resume`` {}, ``track_started`` /
-    ``track_dropped`` {icao}, ``arrived`` {}, ``los`` {intruder}.
+    ``track_dropped`` {icao}, ``arrived`` {action: ``land`` or ``loiter``}, ``los`` {intruder}.
     Unknown kinds are kept and written, not rejected: a newer agent may emit more.
     """
 

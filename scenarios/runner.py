@@ -153,6 +153,7 @@ class _Recorder:
         self.los_pairs: set[tuple[str, str]] = set()
         self.sim_time_s = 0.0
         self._latest: dict[str, tuple[float, float, float, float, str]] = {}
+        self.landed_at_s: dict[str, float] = {}  # id -> arrival time of a UAV that landed
         self.bad_samples = 0
 
     def _journal(self, kind: str, data: Any) -> None:
@@ -183,6 +184,8 @@ class _Recorder:
             t_s = truth.t_s
             self.sim_time_s = max(self.sim_time_s, t_s)
             for a in truth.body["aircraft"]:
+                if t_s > self.landed_at_s.get(a["id"], math.inf):
+                    continue  # landed: no longer an aircraft (an agent sends none anyway)
                 self.record.add_truth(
                     TruthSample(
                         t_s,
@@ -239,6 +242,9 @@ class _Recorder:
                 self.record.add_event(Event(t_s, e["id"], e["kind"], data))
                 if e["kind"] == "conflict_detected":
                     self.conflicts += 1
+                elif e["kind"] == "arrived" and e.get("action") == "land":
+                    self.landed_at_s.setdefault(e["id"], t_s)
+                    self._latest.pop(e["id"], None)
             self._journal("events", msg.as_dict())
         elif kind is KeyKind.SYNC:
             step = Sync.decode(payload).step
@@ -247,6 +253,11 @@ class _Recorder:
             self.hello[name] = set(Hello.decode(payload).heard)
 
     def _check_los(self, t_s: float, a: dict[str, Any]) -> None:
+        """Count a LoS pair for the progress bar: only between aircraft on the air at t_s.
+
+        An aircraft is compared only with the others' truth at the same t_s, so one
+        that landed (no truth after its arrival) is never in a pair.
+        """
         me = a["id"]
         self._latest[me] = (t_s, a["x_m"], a["y_m"], a["alt_m"], a["kind"])
         for other, (t_o, x, y, alt, kind) in self._latest.items():

@@ -21,6 +21,7 @@ in every name)::
     step_s: number, 0 < step_s <= 1                   [0.1]
     clock: lockstep | realtime                        [lockstep]
     time_scale: number > 0 (realtime only)            [1.0]
+    on_arrival: land | loiter (what a UAV does at its goal) [land]
     origin:      {lat_deg [52.0], lon_deg [4.0], alt_m [0.0]}
     separation:  {horizontal_m [10000], vertical_m [304.8]}
     detection:   {lookahead_s [300]}
@@ -38,7 +39,8 @@ in every name)::
                   bit-identical to filterpy's; ukf: filterpy itself, the reference)
     performance: {turn_rate_max_dps [3.0], accel_mps2 [2.0]}
     uavs: (required, non-empty list of)
-      {id, icao?, callsign?, start_m: [x, y], alt_m, heading_deg, speed_mps, goal_m: [x, y]}
+      {id, icao?, callsign?, start_m: [x, y], alt_m, heading_deg, speed_mps, goal_m: [x, y],
+       on_arrival: land | loiter or null [null: the scenario's on_arrival]}
     intruders: (optional list of)
       {id, icao?, callsign?, start_m, alt_m, heading_deg, speed_mps,
        turn_rate_dps [0], waypoints_m [[]], speed_changes [[]] of {t_s, speed_mps}}
@@ -49,6 +51,12 @@ limited to what ADS-B can encode (-1,000 ft to 50,175 ft). Headings are
 clockwise from true north in [0, 360) (the ADS-B convention); a positive
 ``turn_rate_dps`` is a right turn. The paper measures angles from the x axis;
 the library files convert once, in their headers.
+
+At its goal a UAV lands or loiters (``on_arrival``; a UAV's own overrides the
+scenario's): ``land`` leaves the airspace (it stops transmitting, has no truth
+from then on and is out of the scoring); ``loiter`` flies a hold around the goal
+at cruise speed and goes on broadcasting and avoiding. Either way it is done for
+the end of the run.
 
 The ``performance`` defaults (3 deg/s, i.e. a standard-rate turn, and 2 m/s^2)
 suit a fixed-wing UAV; a multirotor would have a much larger turn rate.
@@ -138,6 +146,7 @@ STRATEGIES = ("speed", "heading", "compound")
 CLOCKS = ("lockstep", "realtime")
 COSTS = ("paper", "normalised")
 FILTERS = ("ukf-batched", "ukf", "ekf", "kf")
+ARRIVAL_ACTIONS = ("land", "loiter")
 
 _NAME_RE = re.compile(r"[A-Za-z0-9_-]+")
 _ICAO_RE = re.compile(r"[0-9A-Fa-f]{6}")
@@ -345,6 +354,9 @@ class UavSpec:
     heading_deg: float = setting(ge=0.0, lt=360.0, unit="deg")
     speed_mps: float = setting(gt=0.0, unit="m/s")
     goal_m: tuple[float, float] = setting(check=_point, allowed="[x, y]", unit="m")
+    on_arrival: str | None = setting(
+        default=None, choices=ARRIVAL_ACTIONS, doc="null: the scenario's on_arrival"
+    )
 
     kind: ClassVar[str] = "uav"
 
@@ -465,6 +477,9 @@ class Scenario:
     step_s: float = setting(gt=0.0, le=1.0, absent=0.1, unit="s")
     clock: str = setting(choices=CLOCKS, absent="lockstep")
     time_scale: float = setting(gt=0.0, absent=1.0, doc="realtime only")
+    on_arrival: str = setting(
+        choices=ARRIVAL_ACTIONS, absent="land", doc="what a UAV does at its goal"
+    )
     origin: Origin = setting(absent=_DEFAULT_ORIGIN)  # noqa: RUF009 (frozen)
     separation: Separation = setting(absent=_DEFAULT_SEPARATION)  # noqa: RUF009 (frozen)
     detection: Detection = setting(absent=_DEFAULT_DETECTION)  # noqa: RUF009 (frozen)
@@ -523,6 +538,10 @@ class Scenario:
     def n_steps(self) -> int:
         """Number of simulation steps (the last one ends at or after ``duration_s``)."""
         return math.ceil(self.duration_s / self.step_s - 1e-9)
+
+    def on_arrival_of(self, uav: UavSpec) -> str:
+        """What ``uav`` does at its goal: its own ``on_arrival``, else the scenario's."""
+        return uav.on_arrival or self.on_arrival
 
     def aircraft_by_id(self, aircraft_id: str) -> UavSpec | IntruderSpec:
         for a in self.aircraft:

@@ -17,6 +17,15 @@ receiver hands it to `hear()` whenever it arrives; the core releases it at the
 first step j > k with t_j >= t_f + channel latency, in the order
 (arrival time, sender, sequence number). So a frame is never used in the
 step it was sent, and the order of arrival over the network does not matter.
+
+Arrival (`AgentConfig.on_arrival`): the UAV has arrived once it ends a tick
+within the arrival radius of its goal; that tick raises `Arrived(action)` and
+the UAV is `arrived` (done, for the end of the run) from then on. `land`: it
+leaves the airspace, and from the next tick on it transmits nothing, hears
+nothing and has no truth. `loiter`: the course to fly becomes a clockwise hold
+around the goal (`kinematics.loiter_track`) at cruise speed, flown through the
+guidance like the direct course, so it goes on broadcasting, detecting and
+resolving.
 """
 
 from __future__ import annotations
@@ -34,6 +43,7 @@ from broadcaster.tiles import WIDE, tiles_within
 from broadcaster.transponder import Transponder
 from uav_agent.detection import ConflictInfo
 from uav_agent.events import (
+    ArrivalAction,
     Arrived,
     ConflictCleared,
     ConflictDetected,
@@ -46,11 +56,19 @@ from uav_agent.events import (
     TrackStarted,
 )
 from uav_agent.guidance import Guidance, GuidanceConfig, Intruder, Mode
-from uav_agent.kinematics import Limits, UavState, heading_of, step_toward
+from uav_agent.kinematics import (
+    Limits,
+    UavState,
+    heading_of,
+    loiter_radius_m,
+    loiter_track,
+    step_toward,
+    velocity_of,
+)
 from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
 from uav_agent.tracking import make_tracker
 
-__all__ = ["AgentConfig", "AgentCore", "OutFrame", "StepOutput"]
+__all__ = ["AgentConfig", "AgentCore", "ArrivalAction", "OutFrame", "StepOutput"]
 
 log = logging.getLogger(__name__)
 
@@ -79,6 +97,8 @@ class AgentConfig:
     # Applied per tile of the key space (broadcaster.tiles): what it hears is every
     # sender in a tile that comes within this range.
     surveillance_range_m: float | None = None
+    # At the goal: land (leave the airspace) or loiter (a hold around the goal).
+    on_arrival: ArrivalAction = ArrivalAction.LAND
 
 
 @dataclass(frozen=True)
@@ -91,11 +111,16 @@ class OutFrame:
 
 @dataclass
 class StepOutput:
-    """What one tick produced: frames to send, the own truth, events, track records."""
+    """What one tick produced: frames to send, the own truth, events, track records.
+
+    A landed UAV (ArrivalAction.LAND, from the tick after its arrival) produces
+    nothing: no frames, no events, no tracks and no truth, so it takes no part in
+    anyone's scoring from then on.
+    """
 
     t_s: float
     frames: list[OutFrame]
-    truth: OwnTruth
+    truth: OwnTruth | None  # None once landed: it is no longer an aircraft
     events: list[Event]
     tracks: list[TrackRecord] = field(default_factory=list)
 
@@ -133,7 +158,8 @@ class AgentCore:
             channel=config.channel,
             seed=config.seed,
         )
-        self.arrived = False
+        self.arrived = False  # reached the goal (then landed or loitering): done for the run
+        self.on_air = True  # False once landed: no frames, no truth, nothing heard
         self.step_index = 0
         self.sent = 0
         self.delivered = 0
@@ -147,6 +173,7 @@ class AgentCore:
         self._arrival_radius_m = config.arrival_radius_m or max(
             50.0, 2.0 * config.speed_mps * config.step_s
         )
+        self._loiter_radius_m = loiter_radius_m(config.speed_mps, config.limits)
 
     # ------------------------------------------------------------------ input
     def hear(
@@ -170,6 +197,8 @@ class AgentCore:
         stale instead of from the past. In lockstep it is None and the arrival
         time is the sender's time plus the channel latency, exactly.
         """
+        if not self.on_air:
+            return  # landed: the receiver is off
         if self._listening is not None and tile not in self._listening:
             self.out_of_range += 1
             return
@@ -185,6 +214,9 @@ class AgentCore:
     # ------------------------------------------------------------------ tick
     def step(self, t_s: float) -> StepOutput:
         """Run tick `self.step_index` at simulated time t_s; the own state moves on one step."""
+        if not self.on_air:  # landed: no longer an aircraft
+            self.step_index += 1
+            return StepOutput(t_s, [], None, [])
         events: list[Event] = []
         self._ingest(t_s, events)
         for icao in self.tracker.drop_stale(t_s):
@@ -202,51 +234,56 @@ class AgentCore:
                 tracks_out.append(TrackRecord(icao, p[0], p[1], p[2], v[0], v[1]))
 
         state = self.state
-        frames: list[OutFrame] = []
-        if not self.arrived:
-            intruders = [
-                Intruder(icao, (p[0], p[1]), (v[0], v[1]), p[2], v[2])
-                for icao, (p, v) in sorted(states.items())
-            ]
-            decision = self.guidance.decide(
-                t_s,
-                (state.x_m, state.y_m),
-                (state.vx_mps, state.vy_mps),
-                state.alt_m,
-                state.vz_mps,
-                self.config.goal_m,
-                intruders,
-            )
-            self._conflict_events(t_s, decision.conflicts, events)
-            if decision.advisory is not None:
-                adv = decision.advisory
-                events.append(
-                    Resolution(
-                        adv.strategy,
-                        adv.dv_mps,
-                        adv.dheading_rad,
-                        tuple(c.icao for c in decision.conflicts),
-                    )
+        v_pref: tuple[float, float] | None = None
+        if self.arrived:  # loitering: the hold around the goal is the course to fly
+            track = loiter_track(state.x_m, state.y_m, self.config.goal_m, self._loiter_radius_m)
+            v_pref = velocity_of(self.config.speed_mps, track)
+        intruders = [
+            Intruder(icao, (p[0], p[1]), (v[0], v[1]), p[2], v[2])
+            for icao, (p, v) in sorted(states.items())
+        ]
+        decision = self.guidance.decide(
+            t_s,
+            (state.x_m, state.y_m),
+            (state.vx_mps, state.vy_mps),
+            state.alt_m,
+            state.vz_mps,
+            self.config.goal_m,
+            intruders,
+            v_pref_mps=v_pref,
+        )
+        self._conflict_events(t_s, decision.conflicts, events)
+        if decision.advisory is not None:
+            adv = decision.advisory
+            events.append(
+                Resolution(
+                    adv.strategy,
+                    adv.dv_mps,
+                    adv.dheading_rad,
+                    tuple(c.icao for c in decision.conflicts),
                 )
-            if decision.resumed:
-                events.append(Resume())
-            frames = self._transmit(t_s)
-            vx, vy = decision.v_cmd_mps
-            self.state = step_toward(
-                state,
-                math.hypot(vx, vy),
-                heading_of(vx, vy),
-                self.config.step_s,
-                self.config.limits,
             )
-            gx, gy = self.config.goal_m
-            if math.hypot(self.state.x_m - gx, self.state.y_m - gy) <= self._arrival_radius_m:
-                self.arrived = True
-                events.append(Arrived())
-        else:
-            self.state = UavState(
-                t_s + self.config.step_s, state.x_m, state.y_m, state.alt_m, 0.0, state.track_rad
-            )
+        if decision.resumed:
+            events.append(Resume())
+        frames = self._transmit(t_s)
+        vx, vy = decision.v_cmd_mps
+        self.state = step_toward(
+            state,
+            math.hypot(vx, vy),
+            heading_of(vx, vy),
+            self.config.step_s,
+            self.config.limits,
+        )
+        gx, gy = self.config.goal_m
+        if (
+            not self.arrived
+            and math.hypot(self.state.x_m - gx, self.state.y_m - gy) <= self._arrival_radius_m
+        ):
+            self.arrived = True
+            events.append(Arrived(self.config.on_arrival))
+            if self.config.on_arrival == ArrivalAction.LAND:
+                self.on_air = False
+                self._inbox.clear()
 
         truth = OwnTruth(
             x_m=state.x_m,
@@ -261,8 +298,10 @@ class AgentCore:
             arrived=self.arrived,
         )
         self.step_index += 1
-        self._listening = tiles_within(
-            self.state.x_m, self.state.y_m, self.config.surveillance_range_m
+        self._listening = (
+            tiles_within(self.state.x_m, self.state.y_m, self.config.surveillance_range_m)
+            if self.on_air
+            else frozenset()
         )
         return StepOutput(t_s, frames, truth, events, tracks_out)
 

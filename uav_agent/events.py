@@ -17,6 +17,7 @@ from uav_agent.guidance import Mode
 from uav_agent.resolution import Strategy
 
 __all__ = [
+    "ArrivalAction",
     "Arrived",
     "ConflictCleared",
     "ConflictDetected",
@@ -130,14 +131,28 @@ class Resume:
         return {"kind": self.kind.value}
 
 
+class ArrivalAction(StrEnum):
+    """What a UAV does at its goal.
+
+    ``land``: it leaves the airspace: from the tick after its arrival it sends no
+    frames, hears nothing and has no truth (it is no longer an aircraft).
+    ``loiter``: it flies a hold around the goal at cruise speed, and goes on
+    broadcasting, detecting and resolving.
+    """
+
+    LAND = "land"
+    LOITER = "loiter"
+
+
 @dataclass(frozen=True)
 class Arrived:
-    """The UAV reached its goal."""
+    """The UAV reached its goal and does ``action`` from now on."""
 
     kind: ClassVar[EventKind] = EventKind.ARRIVED
+    action: ArrivalAction
 
     def to_wire(self) -> dict[str, Any]:
-        return {"kind": self.kind.value}
+        return {"kind": self.kind.value, "action": str(self.action)}
 
 
 Event = (

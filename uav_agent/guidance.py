@@ -146,18 +146,27 @@ class Guidance:
         vz_own_mps: float,
         goal_m: tuple[float, float],
         intruders: Sequence[Intruder],
+        v_pref_mps: tuple[float, float] | None = None,
     ) -> Decision:
-        """The velocity command at time ``t_s`` for own at ``p_own_m`` with these intruders."""
+        """The velocity command at time ``t_s`` for own at ``p_own_m`` with these intruders.
+
+        The course it leaves for a resolution and comes back to is direct to
+        ``goal_m`` at cruise speed, or ``v_pref_mps`` when given (a hold at the goal).
+        """
         cfg = self.config
         detect = self._detector.detect
         intr = IntruderSet.of(intruders)
         to_goal = (goal_m[0] - p_own_m[0], goal_m[1] - p_own_m[1])
         dist = math.hypot(*to_goal)
-        v_direct = (
-            (self.cruise_speed_mps * to_goal[0] / dist, self.cruise_speed_mps * to_goal[1] / dist)
-            if dist > 0
-            else (0.0, 0.0)
-        )
+        if v_pref_mps is not None:
+            v_direct = v_pref_mps
+        elif dist > 0:
+            v_direct = (
+                self.cruise_speed_mps * to_goal[0] / dist,
+                self.cruise_speed_mps * to_goal[1] / dist,
+            )
+        else:
+            v_direct = (0.0, 0.0)
         if self.mode == Mode.DIRECT:
             conflicts = detect(p_own_m, v_direct, alt_own_m, vz_own_mps, intr)
             if not conflicts:

@@ -19,7 +19,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-__all__ = ["Limits", "UavState", "heading_of", "step_toward", "velocity_of", "wrap_pi"]
+__all__ = [
+    "Limits",
+    "UavState",
+    "heading_of",
+    "loiter_radius_m",
+    "loiter_track",
+    "step_toward",
+    "velocity_of",
+    "wrap_pi",
+]
 
 
 def wrap_pi(angle_rad: float) -> float:
@@ -96,3 +105,28 @@ def step_toward(
         speed_mps=state.speed_mps + dspeed,
         track_rad=(state.track_rad + dtrack) % (2.0 * math.pi),
     )
+
+
+# A hold flown at 1.5 times the tightest circle needs two thirds of the turn-rate limit,
+# which leaves the rest for pulling back onto the circle.
+_LOITER_RADIUS_FACTOR = 1.5
+_LOITER_GAIN = 4.0
+
+
+def loiter_radius_m(speed_mps: float, limits: Limits) -> float:
+    """Radius (m) of the hold circle at ``speed_mps``: 1.5 times the tightest turn's."""
+    return _LOITER_RADIUS_FACTOR * speed_mps / limits.turn_rate_max_radps
+
+
+def loiter_track(x_m: float, y_m: float, centre_m: tuple[float, float], radius_m: float) -> float:
+    """The track (rad, clockwise from north) that flies a clockwise hold around ``centre_m``.
+
+    A vector field (Nelson et al. 2007): on the circle it is the tangent (right
+    turns, as a standard hold), outside it points in, inside out, so from
+    anywhere the UAV joins the circle and stays on it under ``step_toward``'s
+    turn-rate limit as long as ``radius_m`` is wider than the tightest turn.
+    """
+    dx, dy = x_m - centre_m[0], y_m - centre_m[1]
+    d = math.hypot(dx, dy)
+    correction = math.atan(_LOITER_GAIN * (d - radius_m) / radius_m)
+    return (heading_of(dx, dy) + 0.5 * math.pi + correction) % (2.0 * math.pi)

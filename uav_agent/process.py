@@ -52,11 +52,15 @@ class AgentParticipant:
     def tick(self, step: int, t_s: float) -> TickOutput:
         cfg = self.core.config
         out = self.core.step(t_s)
-        aircraft = {"id": cfg.id, "kind": "uav", "icao": f"{cfg.icao:06X}", **out.truth.to_wire()}
-        tracks = [{"observer": cfg.id, **t.to_wire()} for t in out.tracks]
+        truth: dict[str, Any] | None = None
+        if out.truth is not None:  # None once landed: no truth is published
+            aircraft = {"id": cfg.id, "kind": "uav", "icao": f"{cfg.icao:06X}"}
+            aircraft.update(out.truth.to_wire())
+            tracks = [{"observer": cfg.id, **t.to_wire()} for t in out.tracks]
+            truth = {"aircraft": [aircraft], "tracks": tracks}
         return TickOutput(
             frames=[(cfg.icao, f.frame, f.t_sent_s, f.seq, f.tile) for f in out.frames],
-            truth={"aircraft": [aircraft], "tracks": tracks},
+            truth=truth,
             events=[{"id": cfg.id, **e.to_wire()} for e in out.events],
             done=self.core.arrived,
         )
