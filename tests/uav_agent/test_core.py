@@ -54,8 +54,9 @@ def fly(cores: list[AgentCore], duration_s: float, step_s: float = 0.1):
                 if receiver is not sender:
                     for f in out.frames:
                         receiver.hear(f.frame, sender.config.icao, f.seq, f.t_sent_s, k)
-        a, b = outputs[0].truth.to_wire(), outputs[1].truth.to_wire()
-        min_sep = min(min_sep, math.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]))
+        if outputs[0].truth is not None and outputs[1].truth is not None:  # both on the air
+            a, b = outputs[0].truth.to_wire(), outputs[1].truth.to_wire()
+            min_sep = min(min_sep, math.hypot(a["x_m"] - b["x_m"], a["y_m"] - b["y_m"]))
         if all(c.arrived for c in cores):
             break
     return events, min_sep
