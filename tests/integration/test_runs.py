@@ -333,3 +333,56 @@ def test_in_process_driver_reproduces_the_distributed_lockstep_run(head_on_run):
                 assert abs(x_csv - x_m) <= 5e-4 + 1e-9 and abs(y_csv - y_m) <= 5e-4 + 1e-9, key
                 compared += 1
     assert compared > 0.95 * len(rows)
+
+
+ARRIVAL_YAML = """\
+name: arrival
+seed: 3
+duration_s: 460
+step_s: 0.1
+on_arrival: loiter
+separation: {horizontal_m: 1000, vertical_m: 100}
+detection: {lookahead_s: 120}
+resolution: {dv_max_mps: 8, dheading_max_deg: 45}
+uavs:
+  - {id: early, start_m: [0, -1500], alt_m: 120, heading_deg: 0, speed_mps: 40, goal_m: [0, 0]}
+  - {id: lander, start_m: [-6000, -1500], alt_m: 120, heading_deg: 0, speed_mps: 40,
+     goal_m: [-6000, 0], on_arrival: land}
+  - {id: passer, start_m: [-12000, 0], alt_m: 120, heading_deg: 90, speed_mps: 40,
+     goal_m: [6000, 0], on_arrival: land}
+"""
+
+
+def test_landing_and_loitering_agree_in_process_and_distributed(tmp_path):
+    """A UAV that lands leaves the truth in both drivers; one that loiters stays, the same."""
+    from scenarios.inprocess import run_in_process
+    from scenarios.schema import load_scenario
+
+    path = tmp_path / "arrival.yaml"
+    path.write_text(ARRIVAL_YAML)
+    out = tmp_path / "out"
+    proc = uavsim("run", str(path), "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    summary = summary_of(out)
+    result = run_in_process(load_scenario(path))
+    rows = [line.split(",") for line in (out / "trajectories.csv").read_text().splitlines()[1:]]
+    distributed = {(r[1], r[0]): (float(r[3]), float(r[4])) for r in rows}
+    in_process = {
+        (aircraft_id, f"{t_s:.6f}"): (x_m, y_m)
+        for aircraft_id, samples in result.truth.items()
+        for t_s, x_m, y_m in samples
+    }
+    assert set(distributed) == set(in_process)  # the same aircraft on the air at every step
+    for key, (x_m, y_m) in in_process.items():
+        x_csv, y_csv = distributed[key]  # written to the millimetre
+        assert abs(x_csv - x_m) <= 5e-4 + 1e-9 and abs(y_csv - y_m) <= 5e-4 + 1e-9, key
+    lander = summary["aircraft"]["lander"]
+    assert lander["arrival_action"] == "land"
+    lander_last_t_s = max(float(r[0]) for r in rows if r[1] == "lander")
+    assert lander_last_t_s == pytest.approx(lander["arrival_time_s"], abs=1e-6)
+    assert summary["aircraft"]["early"]["arrival_action"] == "loiter"
+    early_last_t_s = max(float(r[0]) for r in rows if r[1] == "early")
+    assert early_last_t_s == max(float(r[0]) for r in rows)  # on the air to the end
+    assert {tuple(p) for p in result.los_pairs} == {
+        (p["a"], p["b"]) for p in summary["pairs"] if p["los"]
+    }
