@@ -111,5 +111,6 @@ def test_method_none_keeps_the_direct_course_and_reports_the_conflict() -> None:
 
 
 def test_an_unknown_method_is_refused_when_the_guidance_is_built() -> None:
-    with pytest.raises(ValueError, match="method must be one of none, paper"):
-        Guidance(replace(CONFIG, method="orca"), cruise_speed_mps=40.0)  # type: ignore[arg-type]
+    allowed = ", ".join(m.value for m in ResolutionMethod)
+    with pytest.raises(ValueError, match=f"method must be one of {allowed}"):
+        Guidance(replace(CONFIG, method="bluesky"), cruise_speed_mps=40.0)  # type: ignore[arg-type]
