@@ -15,15 +15,22 @@ and `truth` from the tick after its arrival.
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass
 from typing import Any
 
+from broadcaster.bus.keys import RunKeys
+from broadcaster.bus.node import TRAFFIC_ID, Participant
+from broadcaster.bus.wire import EventMessage, FinalRecord, FrameMeta, TruthMessage
 from scenarios.assemble import agent_config, traffic_config
-from scenarios.schema import Scenario, scenario_from_dict
-from traffic_gen.process import traffic_core
+from scenarios.metrics import summarise
+from scenarios.recorder import Recorder
+from scenarios.schema import Scenario, scenario_from_dict, scenario_to_dict
+from traffic_gen.process import TrafficParticipant, traffic_core
 from uav_agent.core import AgentCore
 from uav_agent.events import Resolution
+from uav_agent.process import AgentParticipant
 
 
 @dataclass
@@ -88,4 +95,59 @@ def run_in_process(scenario: Scenario | dict[str, Any]) -> InProcessResult:
             break
     return InProcessResult(
         (step + 1) * step_s, time.perf_counter() - t0, step + 1, min_sep, los, strategies, truth
+    )
+
+
+def summarise_in_process(scenario: Scenario) -> dict[str, Any]:
+    """Fly a scenario in process and score it exactly as ``uavsim run`` does.
+
+    The cores are driven as the lockstep node drives them (the same participants, every
+    frame of step k heard before step k+1, the run ending after the step in which every
+    process is done, or after the last step), and everything they publish goes, as the
+    same wire messages, into the runner's own :class:`~scenarios.recorder.Recorder`;
+    the result is what :func:`scenarios.metrics.summarise` makes of it: the content of
+    ``summary.json`` of the distributed run, wall-clock time aside.
+    """
+    keys = RunKeys(f"inprocess-{scenario.name}")
+    scenario_dict = scenario_to_dict(scenario)
+    participants: list[tuple[str, Participant]] = [
+        (u.id, AgentParticipant(AgentCore(agent_config(scenario, u.id)))) for u in scenario.uavs
+    ]
+    if scenario.intruders:
+        participants.append(
+            (TRAFFIC_ID, TrafficParticipant(traffic_core(traffic_config(scenario))))
+        )
+    n_steps = math.floor(scenario.duration_s / scenario.step_s + 1e-9) + 1
+    t0 = time.perf_counter()
+    with open(os.devnull, "w") as journal:
+        recorder = Recorder(scenario_dict, keys, journal)
+        step = 0
+        for step in range(n_steps):
+            t_s = step * scenario.step_s
+            outs = [(pid, p.tick(step, t_s)) for pid, p in participants]
+            for pid, out in outs:
+                if out.events:
+                    recorder.handle(keys.event(pid), EventMessage(t_s, out.events).encode(), None)
+                if out.truth is not None:
+                    recorder.handle(keys.truth(pid), TruthMessage(t_s, out.truth).encode(), None)
+                for icao, frame, t_sent_s, seq, tile in out.frames:
+                    meta = FrameMeta(t_sent_s, seq, step)
+                    recorder.handle(keys.adsb(icao, tile), frame, meta.encode())
+                    for other, p in participants:
+                        if other != pid:
+                            p.hear(icao, frame, meta, None, tile)
+            if all(out.done for _, out in outs):
+                break
+        for pid, p in participants:
+            recorder.handle(
+                keys.event(pid),
+                FinalRecord(step * scenario.step_s, p.final_record()).encode(),
+                None,
+            )
+    return summarise(
+        scenario_dict,
+        recorder.record,
+        seed=scenario.seed,
+        wall_time_s=time.perf_counter() - t0,
+        sim_time_s=recorder.sim_time_s,
     )

@@ -19,7 +19,6 @@ from __future__ import annotations
 import contextlib
 import json
 import logging
-import math
 import os
 import queue
 import signal
@@ -31,27 +30,23 @@ import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import zenoh
 
-from broadcaster.bus.keys import KeyKind, RunKeys
+from broadcaster.bus.keys import RunKeys
 from broadcaster.bus.node import TRAFFIC_ID
 from broadcaster.bus.wire import (
     Ctl,
     CtlCommand,
-    EventMessage,
-    FrameMeta,
     Hello,
-    Sync,
-    TruthMessage,
-    decode_event,
 )
 from broadcaster.bus.zenoh_io import make_config, zenoh_argv
 from broadcaster.config import dump_json
 from scenarios.assemble import agent_process, process_ids, traffic_process
 from scenarios.metrics import summarise
-from scenarios.record import AdsbStats, Event, Fault, Record, TrackSample, TruthSample
+from scenarios.record import Fault
+from scenarios.recorder import Recorder
 from scenarios.report import format_table, write_outputs
 from scenarios.schema import Scenario, scenario_to_dict
 
@@ -130,148 +125,6 @@ class _Progress:
                 self._last_decile = decile
                 sys.stderr.write(text + "\n")
                 sys.stderr.flush()
-
-
-class _Recorder:
-    """Turns what the run publishes into a Record, journaling it as it comes."""
-
-    def __init__(self, scenario: dict[str, Any], keys: RunKeys, journal: IO[str]) -> None:
-        self.keys = keys
-        self.record = Record()
-        self.journal = journal
-        self._last_flush = time.monotonic()
-        for kind, entries in (("uav", scenario["uavs"]), ("intruder", scenario["intruders"])):
-            for a in entries:
-                self.record.add_aircraft(a["id"], icao=a["icao"], kind=kind)
-        self.radius_m = float(scenario["separation"]["horizontal_m"])
-        self.vertical_m = float(scenario["separation"].get("vertical_m") or math.inf)
-        self.hello: dict[str, set[str]] = {}
-        self.synced: dict[str, int] = {}
-        self.final: dict[str, dict[str, Any]] = {}
-        self.gone: set[str] = set()
-        self.conflicts = 0
-        self.los_pairs: set[tuple[str, str]] = set()
-        self.sim_time_s = 0.0
-        self._latest: dict[str, tuple[float, float, float, float, str]] = {}
-        self.landed_at_s: dict[str, float] = {}  # id -> arrival time of a UAV that landed
-        self.bad_samples = 0
-
-    def _journal(self, kind: str, data: Any) -> None:
-        self.journal.write(json.dumps({"kind": kind, **data}, separators=(",", ":")) + "\n")
-        now = time.monotonic()
-        if now - self._last_flush >= 1.0:
-            self.journal.flush()
-            self._last_flush = now
-
-    def handle(self, key: str, payload: bytes, attachment: bytes | None) -> None:
-        try:
-            self._handle(key, payload, attachment)
-        except Exception:
-            self.bad_samples += 1
-            log.debug("runner: dropped bad sample on %s", key, exc_info=True)
-
-    def _handle(self, key: str, payload: bytes, attachment: bytes | None) -> None:
-        parsed = self.keys.parse(key)
-        if parsed is None:
-            return
-        kind, name = parsed.kind, parsed.name
-        if kind is KeyKind.ADSB:
-            meta = FrameMeta.decode(attachment or b"")
-            self.record.add_adsb_frame(meta.t_sent_s, payload)
-            self._journal("adsb", {"t_s": meta.t_sent_s, "hex": payload.hex().upper()})
-        elif kind is KeyKind.TRUTH:
-            truth = TruthMessage.decode(payload)
-            t_s = truth.t_s
-            self.sim_time_s = max(self.sim_time_s, t_s)
-            for a in truth.body["aircraft"]:
-                if t_s > self.landed_at_s.get(a["id"], math.inf):
-                    continue  # landed: no longer an aircraft (an agent sends none anyway)
-                self.record.add_truth(
-                    TruthSample(
-                        t_s,
-                        a["id"],
-                        a["kind"],
-                        a["x_m"],
-                        a["y_m"],
-                        a["alt_m"],
-                        a["vx_mps"],
-                        a["vy_mps"],
-                        a["vz_mps"],
-                        a["heading_deg"] % 360.0,
-                        a["speed_mps"],
-                    )
-                )
-                self._check_los(t_s, a)
-            for tr in truth.body.get("tracks", []):
-                self.record.add_track(
-                    TrackSample(
-                        t_s,
-                        tr["observer"],
-                        tr["target_icao"],
-                        tr["x_m"],
-                        tr["y_m"],
-                        tr["alt_m"],
-                        tr["vx_mps"],
-                        tr["vy_mps"],
-                    )
-                )
-            self._journal("truth", truth.as_dict())
-        elif kind is KeyKind.EVENT:
-            msg = decode_event(payload)
-            if not isinstance(msg, EventMessage):
-                record = dict(msg.record)
-                self.final[name] = record
-                adsb = record.get("adsb", {})
-                if "delivered" in adsb:
-                    self.record.add_adsb_stats(
-                        AdsbStats(
-                            record["id"],
-                            adsb["sent"],
-                            adsb["delivered"],
-                            adsb["lost"],
-                            adsb["decoded"],
-                            dict(adsb.get("rejected", {})),
-                            int(adsb.get("out_of_range", 0)),
-                        )
-                    )
-                self._journal("final", {"id": name, "record": record})
-                return
-            t_s = msg.t_s
-            for e in msg.events:
-                data = {k: v for k, v in e.items() if k not in ("id", "kind")}
-                self.record.add_event(Event(t_s, e["id"], e["kind"], data))
-                if e["kind"] == "conflict_detected":
-                    self.conflicts += 1
-                elif e["kind"] == "arrived" and e.get("action") == "land":
-                    self.landed_at_s.setdefault(e["id"], t_s)
-                    self._latest.pop(e["id"], None)
-            self._journal("events", msg.as_dict())
-        elif kind is KeyKind.SYNC:
-            step = Sync.decode(payload).step
-            self.synced[name] = max(self.synced.get(name, -1), step)
-        elif kind is KeyKind.HELLO:
-            self.hello[name] = set(Hello.decode(payload).heard)
-
-    def _check_los(self, t_s: float, a: dict[str, Any]) -> None:
-        """Count a LoS pair for the progress bar: only between aircraft on the air at t_s.
-
-        An aircraft is compared only with the others' truth at the same t_s, so one
-        that landed (no truth after its arrival) is never in a pair.
-        """
-        me = a["id"]
-        self._latest[me] = (t_s, a["x_m"], a["y_m"], a["alt_m"], a["kind"])
-        for other, (t_o, x, y, alt, kind) in self._latest.items():
-            if other == me or t_o != t_s or (kind == "intruder" and a["kind"] == "intruder"):
-                continue
-            if (
-                math.hypot(x - a["x_m"], y - a["y_m"]) < self.radius_m
-                and abs(alt - a["alt_m"]) < self.vertical_m
-            ):
-                pair = (min(me, other), max(me, other))
-                self.los_pairs.add(pair)
-
-    def flush(self) -> None:
-        self.journal.flush()
 
 
 def _spawn(argv: list[str], log_path: Path) -> subprocess.Popen[bytes]:
@@ -359,7 +212,7 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
         mode="router", listen=[endpoint], multicast_scouting=False, lease_s=LEASE_S
     )
     journal = open(out_dir / "journal.jsonl", "w")  # noqa: SIM115
-    recorder = _Recorder(scenario_dict, keys, journal)
+    recorder = Recorder(scenario_dict, keys, journal)
     try:
         with zenoh.open(config) as session:
             sub = session.declare_subscriber(keys.everything, on_sample)
@@ -432,12 +285,12 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     return RunResult(code, summary, out_dir)
 
 
-def _last_t(recorder: _Recorder, pid: str, scenario: Scenario) -> float:
+def _last_t(recorder: Recorder, pid: str, scenario: Scenario) -> float:
     return max(recorder.synced.get(pid, 0), 0) * scenario.step_s
 
 
 def _drain(
-    recorder: _Recorder, inbox: queue.SimpleQueue[Any], timeout_s: float, on_gone: Any
+    recorder: Recorder, inbox: queue.SimpleQueue[Any], timeout_s: float, on_gone: Any
 ) -> bool:
     try:
         item = inbox.get(timeout=timeout_s)
@@ -457,7 +310,7 @@ def _drain(
 def _start(
     session: zenoh.Session,
     keys: RunKeys,
-    recorder: _Recorder,
+    recorder: Recorder,
     inbox: queue.SimpleQueue[Any],
     procs: dict[str, subprocess.Popen[bytes]],
     procs_ids: list[str],
@@ -497,7 +350,7 @@ def _start(
 def _record(
     session: zenoh.Session,
     keys: RunKeys,
-    recorder: _Recorder,
+    recorder: Recorder,
     inbox: queue.SimpleQueue[Any],
     procs: dict[str, subprocess.Popen[bytes]],
     procs_ids: list[str],
