@@ -7,6 +7,7 @@ uavsim list                  the scenario library
 uavsim agent ...             one UAV agent process (what `run` starts)
 uavsim traffic ...           the traffic generator process (what `run` starts)
 uavsim adsb encode|decode    encode DF17 frames / decode frames with pyModeS
+uavsim compare SCENARIO...   resolution methods side by side (in process, a pool)
 uavsim filters               the paper's section 5.1 filter comparison
 uavsim feed|ingest|replay    ADS-B tool bridges: Beast/AVR/SBS feeds, ingest, replay
 uavsim bench                 every benchmark, quick, one table of figures and targets
@@ -143,6 +144,12 @@ def _cmd_filters(args: argparse.Namespace) -> int:
     return filters_main(args.rest)
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from scenarios.compare import main as compare_main
+
+    return compare_main(args.rest)
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from scenarios.bench_cli import main as bench_main
 
@@ -212,6 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         ("router", _cmd_router, "host a Zenoh router for a fleet (TLS and access control)"),
         ("traffic", _cmd_traffic, "run the traffic generator process"),
+        ("compare", _cmd_compare, "fly scenarios with several resolution methods, side by side"),
         ("filters", _cmd_filters, "the paper's section 5.1 UKF/EKF/KF comparison"),
         ("bench", _cmd_bench, "run every benchmark (quick) and print figures beside targets"),
     ):
@@ -228,6 +236,7 @@ _PASSTHROUGH = {
     "agent": _cmd_agent,
     "traffic": _cmd_traffic,
     "filters": _cmd_filters,
+    "compare": _cmd_compare,
     "router": _cmd_router,
     "bench": _cmd_bench,
 }

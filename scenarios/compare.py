@@ -120,7 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--lossy",
         action="store_true",
-        help=f"also fly every case with {LOSSY_LOSS:.0%} loss and {LOSSY_LATENCY_S} s latency",
+        help=f"also fly every case with {LOSSY_LOSS * 100:.0f} %% loss and {LOSSY_LATENCY_S} s latency",
     )
     parser.add_argument(
         "--workers", type=int, default=os.cpu_count() or 1, help="processes (default: cores)"

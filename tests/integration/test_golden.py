@@ -71,3 +71,16 @@ def test_scenario_results_are_unchanged(name: str, tmp_path: Path) -> None:
     assert digest(out / "trajectories.csv") == json.loads(
         (gold / "trajectories.json").read_text()
     ), "trajectories.csv differs from the recorded one"
+
+
+@pytest.mark.parametrize("name", QUICK)
+def test_the_in_process_driver_scores_a_run_as_the_distributed_one(name: str) -> None:
+    """summarise_in_process gives the distributed run's summary.json byte for byte."""
+    from scenarios.inprocess import summarise_in_process
+    from scenarios.schema import load_scenario
+
+    summary = summarise_in_process(load_scenario(REPO / "scenarios" / f"{name}.yaml"))
+    summary.pop("wall_time_s")
+    got = json.dumps(summary, indent=1, sort_keys=True) + "\n"
+    expected = (GOLDEN / name / "summary.json").read_text()
+    assert got == expected, "in-process summary differs:\n" + _diff(expected, got, "summary.json")
