@@ -3,7 +3,7 @@
 Run from the repository root, only when a change of behaviour is intended and explained
 in its commit (the house rebuild recorded these before it moved anything)::
 
-    python tests/golden/record.py              # every library scenario
+    python tests/golden/record.py              # every scenario recorded here already
     python tests/golden/record.py head_on ring8
 
 For each scenario it runs the real distributed ``uavsim run`` and keeps, under
@@ -48,7 +48,7 @@ def keep(run_dir: Path, into: Path) -> None:
 
 
 def main(argv: list[str]) -> int:
-    names = argv or sorted(p.stem for p in (REPO / "scenarios").glob("*.yaml"))
+    names = argv or sorted(p.name for p in GOLDEN.iterdir() if (p / "summary.json").is_file())
     for name in names:
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / name
