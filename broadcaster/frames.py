@@ -37,11 +37,21 @@ class TransmittedState:
 
 
 def encode_frame(
-    kind: FrameKind, icao: int, callsign: str, state: TransmittedState, origin: GeoOrigin
+    kind: FrameKind,
+    icao: int,
+    callsign: str,
+    state: TransmittedState,
+    origin: GeoOrigin,
+    *,
+    emitter: tuple[int, int] = (4, 0),
 ) -> bytes:
-    """The 14-byte DF17 frame of this kind for this state."""
+    """The 14-byte DF17 frame of this kind for this state.
+
+    ``emitter`` is the (typecode, category) of the identification message: the emitter
+    category set (4 = A ... 1 = D) and the category in it; (4, 0) = no information.
+    """
     if kind is FrameKind.IDENTIFICATION:
-        return encode_identification(icao, callsign)
+        return encode_identification(icao, callsign, typecode=emitter[0], category=emitter[1])
     if kind is FrameKind.VELOCITY:
         return encode_airborne_velocity(
             icao,

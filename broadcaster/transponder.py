@@ -55,8 +55,10 @@ class Transponder:
         origin: GeoOrigin,
         channel: ChannelModel,
         seed: int,
+        emitter: tuple[int, int] = (4, 0),
     ) -> None:
         self.icao = icao
+        self.emitter = emitter  # (typecode, category) of the identification message
         self.callsign = callsign
         self.origin = origin
         self.channel = channel
@@ -79,7 +81,9 @@ class Transponder:
                 state.vy_mps,
                 state.vz_mps,
             )
-            frame = encode_frame(due.kind, self.icao, self.callsign, tx, self.origin)
+            frame = encode_frame(
+                due.kind, self.icao, self.callsign, tx, self.origin, emitter=self.emitter
+            )
             out.append(Squitter(frame, due.t_s, seq, tile_of(tx.x_m, tx.y_m)))
             self.sent += 1
         return out

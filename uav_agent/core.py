@@ -48,6 +48,7 @@ from uav_agent.events import (
 from uav_agent.guidance import Guidance, GuidanceConfig, Intruder, Mode
 from uav_agent.kinematics import Limits, UavState, heading_of, step_toward
 from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
+from uav_agent.resolution import UAV_EMITTER, ResolutionMethod, cooperating
 from uav_agent.tracking import make_tracker
 
 __all__ = ["AgentConfig", "AgentCore", "OutFrame", "StepOutput"]
@@ -132,6 +133,10 @@ class AgentCore:
             origin=config.origin,
             channel=config.channel,
             seed=config.seed,
+            # the cooperative method says so in its identification (ADS-B category B6)
+            emitter=UAV_EMITTER
+            if config.guidance.method == ResolutionMethod.COOPERATIVE
+            else (4, 0),
         )
         self.arrived = False
         self.step_index = 0
@@ -216,6 +221,7 @@ class AgentCore:
                 state.vz_mps,
                 self.config.goal_m,
                 intruders,
+                cooperative=cooperating({i.icao: self.receiver.emitter(i.icao) for i in intruders}),
             )
             self._conflict_events(t_s, decision.conflicts, events)
             if decision.advisory is not None:

@@ -47,6 +47,7 @@ import numpy as np
 from uav_agent.detection import ConflictInfo, Detector, DetectorConfig, Intruder, IntruderSet
 from uav_agent.resolution import (
     Advisory,
+    CooperativeResolver,
     Cost,
     ResolutionMethod,
     Resolver,
@@ -132,10 +133,13 @@ class Guidance:
     _last_strategy: Strategy = Strategy.NONE
     _detector: Detector = field(init=False, repr=False)
     _resolver: Resolver = field(init=False, repr=False)
+    _cooperative: CooperativeResolver | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         self._detector = Detector(self.config.detector_config())
         self._resolver = make_resolver(self.config.method, self.config.resolver_config())
+        resolver = self._resolver
+        self._cooperative = resolver if isinstance(resolver, CooperativeResolver) else None
 
     def decide(
         self,
@@ -146,8 +150,15 @@ class Guidance:
         vz_own_mps: float,
         goal_m: tuple[float, float],
         intruders: Sequence[Intruder],
+        *,
+        cooperative: frozenset[int] = frozenset(),
     ) -> Decision:
-        """The velocity command at time ``t_s`` for own at ``p_own_m`` with these intruders."""
+        """The velocity command at time ``t_s`` for own at ``p_own_m`` with these intruders.
+
+        ``cooperative``: the intruders known to run the cooperative method (used by that
+        method only: reciprocal cones, and the held advisory re-tested against the
+        intruders' mirrored change, see :mod:`uav_agent.resolution.cooperative`).
+        """
         cfg = self.config
         detect = self._detector.detect
         intr = IntruderSet.of(intruders)
@@ -162,12 +173,22 @@ class Guidance:
             conflicts = detect(p_own_m, v_direct, alt_own_m, vz_own_mps, intr)
             if not conflicts:
                 return Decision(v_direct, Mode.DIRECT, ())
-            return self._resolve(t_s, p_own_m, v_direct, conflicts, intr)
+            return self._resolve(t_s, p_own_m, v_direct, conflicts, intr, v_own_mps, cooperative)
 
         # resolving
-        conflicts = detect(p_own_m, self._v_cmd_mps, alt_own_m, vz_own_mps, intr)
+        coop = self._cooperative
+        held = (
+            intr
+            if coop is None
+            else coop.retest_set(
+                intr, np.asarray(v_own_mps), np.asarray(self._v_cmd_mps), cooperative
+            )
+        )
+        conflicts = detect(p_own_m, self._v_cmd_mps, alt_own_m, vz_own_mps, held)
         if conflicts:
-            return self._resolve(t_s, p_own_m, self._v_cmd_mps, conflicts, intr)
+            return self._resolve(
+                t_s, p_own_m, self._v_cmd_mps, conflicts, intr, v_own_mps, cooperative
+            )
         if (
             t_s - self._since_s >= cfg.hold_s
             and self._passed(p_own_m, intruders)
@@ -202,17 +223,29 @@ class Guidance:
         v_from_mps: tuple[float, float],
         conflicts: tuple[ConflictInfo, ...],
         intruders: IntruderSet,
+        v_own_mps: tuple[float, float],
+        cooperative: frozenset[int],
     ) -> Decision:
         in_conflict = {c.icao for c in conflicts}
         # escalation: a conflict back during a resolution against an intruder it was for
         failed = self.mode == Mode.RESOLVING and bool(in_conflict & self._resolved_for)
-        advisory = self._resolver.resolve(
-            np.asarray(p_own_m, dtype=np.float64),
-            np.asarray(v_from_mps, dtype=np.float64),
-            intruders,
-            conflicts,
-            escalate_from=self._last_strategy if failed else None,
-        )
+        p_own = np.asarray(p_own_m, dtype=np.float64)
+        v_from = np.asarray(v_from_mps, dtype=np.float64)
+        escalate_from = self._last_strategy if failed else None
+        if self._cooperative is None:
+            advisory = self._resolver.resolve(
+                p_own, v_from, intruders, conflicts, escalate_from=escalate_from
+            )
+        else:
+            advisory = self._cooperative.resolve(
+                p_own,
+                v_from,
+                intruders,
+                conflicts,
+                escalate_from=escalate_from,
+                v_own_mps=np.asarray(v_own_mps, dtype=np.float64),
+                cooperative=cooperative,
+            )
         if advisory.strategy == Strategy.NONE:
             # Conflict at R but not at R * margin cannot happen for the same
             # velocity; keep flying what we fly.

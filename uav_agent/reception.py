@@ -145,6 +145,9 @@ class IdentificationReport:
     icao: int
     t_s: float
     callsign: str
+    # (typecode, category): the emitter category set (4 = A ... 1 = D) and the category in
+    # it, as broadcast (e.g. (3, 6): set B, unmanned aerial vehicle; (4, 0): no information)
+    emitter: tuple[int, int] = (4, 0)
 
 
 Report = PositionReport | VelocityReport | IdentificationReport
@@ -165,6 +168,7 @@ class _Aircraft:
     last_t_s: float = -math.inf
     heard_t_s: float = -math.inf
     callsign: str | None = None
+    emitter: tuple[int, int] | None = None
 
 
 @dataclass
@@ -249,6 +253,11 @@ class Receiver:
         aircraft = self._aircraft.get(icao)
         return aircraft.callsign if aircraft else None
 
+    def emitter(self, icao: int) -> tuple[int, int] | None:
+        """The (typecode, category) last heard in an identification of ``icao``, if any."""
+        aircraft = self._aircraft.get(icao)
+        return aircraft.emitter if aircraft else None
+
     def forget(self, icao: int) -> None:
         """Drop all state about an aircraft (its track timed out); a suspicion stays."""
         self._aircraft.pop(icao, None)
@@ -301,9 +310,11 @@ class Receiver:
         if typecode is not None and 1 <= typecode <= 4:
             callsign = str(msg["callsign"]).strip("_ ")
             aircraft.callsign = callsign
+            emitter = (int(typecode), int(msg.get("category") or 0))
+            aircraft.emitter = emitter
             aircraft.last_t_s = t_s
             self.stats.decoded["identification"] += 1
-            return IdentificationReport(icao, t_s, callsign), ""
+            return IdentificationReport(icao, t_s, callsign, emitter), ""
         if typecode is not None and 9 <= typecode <= 18:
             return self._position(icao, aircraft, msg, t_s)
         if typecode == 19:

@@ -58,6 +58,7 @@ class ResolutionMethod(StrEnum):
 
     NONE = "none"  # no avoidance: the command is flown unchanged
     PAPER = "paper"  # Tong et al. 2023: speed -> heading -> compound, prefer right
+    COOPERATIVE = "cooperative"  # the paper's method on reciprocal cones with cooperating UAVs
 
 
 # the names of the strategies a priority may list, and of the costs (plain strings)

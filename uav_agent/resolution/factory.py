@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from uav_agent.resolution.base import NoneResolver, ResolutionMethod, Resolver, ResolverConfig
+from uav_agent.resolution.cooperative import CooperativeResolver
 from uav_agent.resolution.paper import PaperResolver
 
 __all__ = ["make_resolver"]
@@ -22,4 +23,6 @@ def make_resolver(method: ResolutionMethod | str, config: ResolverConfig) -> Res
         raise ValueError(f"method must be one of {allowed}, got {method!r}") from None
     if kind is ResolutionMethod.NONE:
         return NoneResolver(config)
+    if kind is ResolutionMethod.COOPERATIVE:
+        return CooperativeResolver(config)
     return PaperResolver(config)
