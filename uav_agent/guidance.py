@@ -130,6 +130,9 @@ class Guidance:
     _v_cmd_mps: tuple[float, float] = (0.0, 0.0)
     _since_s: float = -math.inf
     _resolved_for: frozenset[int] = field(default_factory=frozenset)
+    # cooperative method: intruders whose conflict came back during this resolution (they
+    # did not take their share); full responsibility towards them until the resume
+    _full_for: frozenset[int] = field(default_factory=frozenset)
     _last_strategy: Strategy = Strategy.NONE
     _detector: Detector = field(init=False, repr=False)
     _resolver: Resolver = field(init=False, repr=False)
@@ -177,6 +180,7 @@ class Guidance:
 
         # resolving
         coop = self._cooperative
+        cooperative = cooperative - self._full_for
         held = (
             intr
             if coop is None
@@ -203,6 +207,7 @@ class Guidance:
         ):
             self.mode = Mode.DIRECT
             self._resolved_for = frozenset()
+            self._full_for = frozenset()
             return Decision(v_direct, Mode.DIRECT, (), resumed=True)
         return Decision(self._v_cmd_mps, Mode.RESOLVING, ())
 
@@ -232,6 +237,9 @@ class Guidance:
         p_own = np.asarray(p_own_m, dtype=np.float64)
         v_from = np.asarray(v_from_mps, dtype=np.float64)
         escalate_from = self._last_strategy if failed else None
+        if self._cooperative is not None and failed:
+            self._full_for |= in_conflict & self._resolved_for
+            cooperative = cooperative - self._full_for
         if self._cooperative is None:
             advisory = self._resolver.resolve(
                 p_own, v_from, intruders, conflicts, escalate_from=escalate_from

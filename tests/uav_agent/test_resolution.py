@@ -657,7 +657,9 @@ def test_none_resolver_returns_the_command_unchanged() -> None:
 
 
 def test_make_resolver_rejects_an_unknown_method_naming_the_allowed_ones() -> None:
-    with pytest.raises(ValueError, match=r"method must be one of none, paper, cooperative, got 'orca'"):
+    with pytest.raises(
+        ValueError, match=r"method must be one of none, paper, cooperative, got 'orca'"
+    ):
         make_resolver("orca", ResolverConfig())
     with pytest.raises(ValueError, match="cost"):
         make_resolver("paper", ResolverConfig(cost="cheap"))  # type: ignore[arg-type]
