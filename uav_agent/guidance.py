@@ -18,6 +18,11 @@ instead is the resolution method's (`uav_agent.resolution`, chosen by
   intruder the advisory was for, is passed to the resolver as a failed
   advisory (`escalate_from`, its strategy); the paper's method then starts at
   the next strategy in its priority order.
+- The cooperative method (`uav_agent.resolution.cooperative`): the held
+  advisory is re-tested against the cooperating intruders as they will be once
+  they have mirrored the rest of the own change, and an intruder whose
+  conflict comes back during the resolution loses the reciprocity (full
+  responsibility towards it) until the resume.
 - Hysteresis: the UAV returns to `direct` only when every intruder it
   resolved against is past its closest approach (the paper: hold the
   resolution until the conflict is over, then fly direct to the goal), the

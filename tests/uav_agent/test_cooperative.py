@@ -220,3 +220,27 @@ def test_head_on_flight_half_manoeuvre_each() -> None:
         assert len(dh) == 1  # one advisory each, never escalated
         assert 0.0 < dh[0] < math.radians(8.0)  # a right turn, about half the paper's 11.9 deg
     assert R_M < min_sep < 1.05 * R_M * scenario.resolution.margin
+
+
+def test_an_intruder_that_did_not_take_its_share_gets_full_responsibility() -> None:
+    """Own has flown its half of the manoeuvre, the other UAV has not turned: the
+    conflict is back, the next advisory clears it alone and the reciprocity with that
+    intruder ends until the resume."""
+    goal = (20_000.0, 0.0)
+    g = _guidance(ResolutionMethod.COOPERATIVE)
+    coop = frozenset({HEAD_ON.icao})
+    d0 = g.decide(0.0, (0.0, 0.0), (40.0, 0.0), 120.0, 0.0, goal, [HEAD_ON], cooperative=coop)
+    assert d0.advisory is not None
+    w0 = d0.v_cmd_mps
+    p_own = (5.0 * w0[0], 5.0 * w0[1])
+    straight = Intruder(HEAD_ON.icao, (9800.0, 0.0), HEAD_ON.v_mps, 120.0, 0.0)
+    d1 = g.decide(5.0, p_own, w0, 120.0, 0.0, goal, [straight], cooperative=coop)
+    assert d1.advisory is not None  # re-resolved (escalated)
+    p_rel = np.array(straight.p_m) - np.array(p_own)
+    w1 = np.array(d1.v_cmd_mps)
+    assert miss_m(p_rel, np.array(straight.v_mps) - w1) >= R_M * 1.1 - 1.0
+    # held from now on against the intruder's own velocity: no further advisory
+    p2 = (p_own[0] + w1[0], p_own[1] + w1[1])
+    later = Intruder(HEAD_ON.icao, (9760.0, 0.0), HEAD_ON.v_mps, 120.0, 0.0)
+    d2 = g.decide(6.0, p2, tuple(w1), 120.0, 0.0, goal, [later], cooperative=coop)
+    assert d2.advisory is None and d2.mode == "resolving"
