@@ -23,7 +23,12 @@ cooperating intruder has its apex:
   against the intruders as they will be once they have mirrored the rest of the own
   change, ``v_int - (1 - share) / share * (w - v_own)`` (:meth:`CooperativeResolver.retest_set`);
   both UAVs turn at the same rate, so the test stays clear while both are still turning,
-  and a held advisory is not re-resolved (and escalated) every tick.
+  and a held advisory is not re-resolved (and escalated) every tick;
+* a cooperating intruder whose conflict comes back during the resolution did not take
+  its share (it was busy with others, or resolved differently): the guidance takes it out
+  of ``cooperative`` until the resume, so the next advisory clears its paper cone alone.
+  Without this rule each re-resolution again expects half of the rest from the other
+  UAV, which is already content, and the advisories creep up by halves, escalating.
 
 Prefer-right makes both UAVs of a head-on turn right (the right-of-way rule), so they
 never pick the same side of the reciprocal cone.
