@@ -195,9 +195,10 @@ class Guidance:
         )
         conflicts = detect(p_own_m, self._v_cmd_mps, alt_own_m, vz_own_mps, held)
         if conflicts:
-            return self._resolve(
-                t_s, p_own_m, self._v_cmd_mps, conflicts, intr, v_own_mps, cooperative
-            )
+            # cooperative: re-resolve from the direct course, so that re-resolutions in a
+            # crowd do not add up turn after turn (the deviation stays within the limits)
+            v_from = self._v_cmd_mps if coop is None else v_direct
+            return self._resolve(t_s, p_own_m, v_from, conflicts, intr, v_own_mps, cooperative)
         if (
             t_s - self._since_s >= cfg.hold_s
             and self._passed(p_own_m, intruders)
