@@ -66,6 +66,7 @@ from uav_agent.kinematics import (
     velocity_of,
 )
 from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
+from uav_agent.resolution import UAV_EMITTER, ResolutionMethod, cooperating
 from uav_agent.tracking import make_tracker
 
 __all__ = ["AgentConfig", "AgentCore", "ArrivalAction", "OutFrame", "StepOutput"]
@@ -157,6 +158,10 @@ class AgentCore:
             origin=config.origin,
             channel=config.channel,
             seed=config.seed,
+            # the cooperative method says so in its identification (ADS-B category B6)
+            emitter=UAV_EMITTER
+            if config.guidance.method == ResolutionMethod.COOPERATIVE
+            else (4, 0),
         )
         self.arrived = False  # reached the goal (then landed or loitering): done for the run
         self.on_air = True  # False once landed: no frames, no truth, nothing heard
@@ -251,6 +256,7 @@ class AgentCore:
             self.config.goal_m,
             intruders,
             v_pref_mps=v_pref,
+            cooperative=cooperating({i.icao: self.receiver.emitter(i.icao) for i in intruders}),
         )
         self._conflict_events(t_s, decision.conflicts, events)
         if decision.advisory is not None:

@@ -5,6 +5,8 @@
   :class:`Resolver` protocol and the ``none`` method (:class:`NoneResolver`);
 * :mod:`~uav_agent.resolution.paper`: the paper's method (:func:`resolve`,
   :class:`PaperResolver`);
+* :mod:`~uav_agent.resolution.cooperative`: the paper's method on reciprocal cones with
+  the UAVs that run it too (:class:`CooperativeResolver`);
 * :mod:`~uav_agent.resolution.geometry`: the exact velocity-space geometry it solves;
 * :mod:`~uav_agent.resolution.mvp`: BlueSky's MVP (:class:`MvpResolver`, resumed past CPA,
   a :class:`Releasing` method);
@@ -28,6 +30,7 @@ from uav_agent.resolution.base import (
     Steering,
     Strategy,
 )
+from uav_agent.resolution.cooperative import UAV_EMITTER, CooperativeResolver, cooperating
 from uav_agent.resolution.factory import make_resolver
 from uav_agent.resolution.mvp import MvpMode, MvpResolver
 from uav_agent.resolution.orca import OrcaResolver
@@ -36,7 +39,9 @@ from uav_agent.resolution.paper import PaperResolver, resolve
 __all__ = [
     "COSTS",
     "STRATEGIES",
+    "UAV_EMITTER",
     "Advisory",
+    "CooperativeResolver",
     "Cost",
     "MvpMode",
     "MvpResolver",
@@ -49,6 +54,7 @@ __all__ = [
     "ResolverConfig",
     "Steering",
     "Strategy",
+    "cooperating",
     "make_resolver",
     "resolve",
 ]

@@ -65,6 +65,7 @@ class ResolutionMethod(StrEnum):
     PAPER = "paper"  # Tong et al. 2023: speed -> heading -> compound, prefer right
     MVP = "mvp"  # BlueSky's Modified Voltage Potential, resumed past CPA
     ORCA = "orca"  # optimal reciprocal collision avoidance, recomputed every tick
+    COOPERATIVE = "cooperative"  # the paper's method on reciprocal cones with cooperating UAVs
 
 
 # the names of the strategies a priority may list, and of the costs (plain strings)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from uav_agent.resolution.base import NoneResolver, ResolutionMethod, Resolver, ResolverConfig
+from uav_agent.resolution.cooperative import CooperativeResolver
 from uav_agent.resolution.mvp import MvpResolver
 from uav_agent.resolution.orca import OrcaResolver
 from uav_agent.resolution.paper import PaperResolver
@@ -28,4 +29,6 @@ def make_resolver(method: ResolutionMethod | str, config: ResolverConfig) -> Res
         return MvpResolver(config)
     if kind is ResolutionMethod.ORCA:
         return OrcaResolver(config)
+    if kind is ResolutionMethod.COOPERATIVE:
+        return CooperativeResolver(config)
     return PaperResolver(config)
