@@ -290,6 +290,10 @@ class AgentCore:
             events.append(Arrived(self.config.on_arrival))
             if self.config.on_arrival == ArrivalAction.LAND:
                 self.on_air = False
+                # Frames a faster peer sent in this very step may or may not have come in
+                # yet (lockstep only guarantees the earlier steps'): they are not counted,
+                # so the count does not depend on the machine's timing.
+                self.delivered -= sum(1 for h in self._inbox if h.step_sent >= self.step_index)
                 self._inbox.clear()
 
         truth = OwnTruth(
