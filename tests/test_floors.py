@@ -202,3 +202,16 @@ def test_the_checker_finds_planted_violations(planted: Path) -> None:
     assert cycles(without_package_reexports(graph)) == [["uav_agent.body", "uav_agent.mind"]]
     assert zenoh_outside_bus(all_imports(planted, FLOORS)) == ["uav_agent.body"]
     assert "scenarios.metrics" in graph["scenarios.runner"]  # a relative import resolved
+
+
+def test_every_package_is_installed() -> None:
+    """pyproject lists every package: a missing one installs without its modules."""
+    import tomllib
+
+    listed = set(
+        tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    found = {
+        module_name(ROOT, p) for package in FLOORS for p in (ROOT / package).rglob("__init__.py")
+    }
+    assert found == listed
