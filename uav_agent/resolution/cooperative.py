@@ -36,7 +36,6 @@ never pick the same side of the reciprocal cone.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence, Set
 from dataclasses import replace
 
@@ -45,7 +44,7 @@ from numpy.typing import NDArray
 
 from uav_agent.detection import ConflictInfo, IntruderSet
 from uav_agent.resolution.base import Advisory, ResolverConfig, Strategy
-from uav_agent.resolution.paper import PaperResolver, _resolve_arrays
+from uav_agent.resolution.paper import PaperResolver
 
 __all__ = ["SHARE", "UAV_EMITTER", "CooperativeResolver", "cooperating"]
 
@@ -141,38 +140,6 @@ class CooperativeResolver:
         Which intruders can matter is decided on their own velocities, as the paper's
         method decides it (a reciprocal apex can be near zero in a head-on).
         """
-        cfg = self.config
-        paper = self._paper
-        p0, p1 = float(p_own_m[0]), float(p_own_m[1])
-        speed_bound = math.hypot(float(v_cmd_mps[0]), float(v_cmd_mps[1])) + cfg.dv_max_mps
-        reach = cfg.radius_m * cfg.margin
-        relevant = [
-            k
-            for k, i in enumerate(intruders.intruders)
-            if math.hypot(i.p_m[0] - p0, i.p_m[1] - p1)
-            < reach + (speed_bound + math.hypot(*i.v_mps)) * cfg.lookahead_s
-        ]
         v_own = v_cmd_mps if v_own_mps is None else v_own_mps
         shared = self.reciprocal_set(intruders, v_own, cooperative)
-        P = shared.p_m[relevant].reshape(-1, 2)
-        V = shared.v_mps[relevant].reshape(-1, 2)
-        p_own = np.asarray(p_own_m, dtype=np.float64)
-        v_cmd = np.asarray(v_cmd_mps, dtype=np.float64)
-        advisory = _resolve_arrays(
-            p_own,
-            v_cmd,
-            P,
-            V,
-            radius_m=cfg.radius_m,
-            dv_max_mps=cfg.dv_max_mps,
-            dheading_max_rad=cfg.dheading_max_rad,
-            k1=cfg.k1,
-            k2=cfg.k2,
-            cost=paper.cost,
-            margin=cfg.margin,
-            lookahead_s=math.inf,
-            order=paper.priority(escalate_from),
-        )
-        if advisory.strategy is Strategy.HEADING and advisory.dheading_rad < 0.0:
-            advisory = paper.prefer_right(p_own, v_cmd, advisory, P, V)
-        return advisory
+        return self._paper.resolve_against(p_own_m, v_cmd_mps, intruders, shared, escalate_from)

@@ -286,6 +286,20 @@ class PaperResolver:
         escalate_from: Strategy | None = None,
     ) -> Advisory:
         """The advisory against every intruder within reach during the look-ahead."""
+        return self.resolve_against(p_own_m, v_cmd_mps, intruders, intruders, escalate_from)
+
+    def resolve_against(
+        self,
+        p_own_m: FloatArray,
+        v_cmd_mps: FloatArray,
+        intruders: IntruderSet,
+        cones: IntruderSet,
+        escalate_from: Strategy | None,
+    ) -> Advisory:
+        """The paper's advisory, which intruders can matter decided on ``intruders``, the
+        cones built from ``cones`` (the same intruders, in the same order, with the cone
+        apex each is resolved against: their own velocity for this method, a shared one
+        for the cooperative method)."""
         cfg = self.config
         p0, p1 = float(p_own_m[0]), float(p_own_m[1])
         speed_bound = math.hypot(float(v_cmd_mps[0]), float(v_cmd_mps[1])) + cfg.dv_max_mps
@@ -296,8 +310,8 @@ class PaperResolver:
             if math.hypot(i.p_m[0] - p0, i.p_m[1] - p1)
             < reach + (speed_bound + math.hypot(*i.v_mps)) * cfg.lookahead_s
         ]
-        P = intruders.p_m[relevant].reshape(-1, 2)
-        V = intruders.v_mps[relevant].reshape(-1, 2)
+        P = cones.p_m[relevant].reshape(-1, 2)
+        V = cones.v_mps[relevant].reshape(-1, 2)
         p_own = np.asarray(p_own_m, dtype=np.float64)
         v_own = np.asarray(v_cmd_mps, dtype=np.float64)
         advisory = _resolve_arrays(
