@@ -170,6 +170,8 @@ def agent_config(scenario: Scenario, uav_id: str) -> AgentConfig:
             priority=tuple(Strategy(p) for p in res.priority),
             hold_s=res.hold_s,
             method=ResolutionMethod(uav.method_in(res)),
+            mvp_mode=res.mvp_mode,
+            orca_tau_s=res.orca_tau_s,
         ),
         limits=Limits(
             turn_rate_max_radps=math.radians(perf.turn_rate_max_dps),

@@ -30,11 +30,14 @@ in every name)::
                   priority: non-empty list of distinct names from
                             speed, heading, compound [speed, heading, compound],
                   hold_s >= 0 (minimum time a resolution is held) [10],
-                  method: none | paper | mvp | orca [paper]}
+                  method: none | paper | mvp | orca | cooperative [paper],
+                  mvp_mode: speed | heading | combined [combined] (mvp only),
+                  orca_tau_s > 0 or null [null: lookahead_s] (orca only)}
                   (the resolution method every UAV flies unless its own
                   ``method`` says otherwise: paper, Tong et al. 2023; mvp,
                   BlueSky's Modified Voltage Potential; orca, reciprocal
-                  velocity obstacles; none, no avoidance)
+                  velocity obstacles; cooperative, the paper's method on
+                  reciprocal cones; none, no avoidance)
     adsb:        {loss in [0, 1] [0], latency_s [0], latency_jitter_s [0],
                   position_noise_m [0],
                   surveillance_range_m > 0 or null [null: unlimited],
@@ -131,7 +134,7 @@ from broadcaster.config import (
     show,
     to_data,
 )
-from uav_agent.resolution import ResolutionMethod
+from uav_agent.resolution import MvpMode, ResolutionMethod
 
 __all__ = [
     "ADS_B_ALT_MAX_M",
@@ -177,6 +180,7 @@ CLOCKS = ("lockstep", "realtime")
 COSTS = ("paper", "normalised")
 FILTERS = ("ukf-batched", "ukf", "ekf", "kf")
 METHODS: tuple[str, ...] = tuple(m.value for m in ResolutionMethod)
+MVP_MODES: tuple[str, ...] = tuple(m.value for m in MvpMode)
 ARRIVAL_ACTIONS = ("land", "loiter")
 CHANNEL_MODELS = ("ideal", "loss", "1090")
 TX_CLASSES = ("A0", "A1", "A2", "A3", "uas")
@@ -323,6 +327,12 @@ class ResolutionConfig:
     hold_s: float = setting(default=10.0, ge=0.0, unit="s", doc="minimum time a resolution is held")
     method: str = setting(
         default="paper", choices=METHODS, doc="every UAV's method unless it names its own"
+    )
+    mvp_mode: str = setting(
+        default="combined", choices=MVP_MODES, doc="the part of MVP's velocity change flown"
+    )
+    orca_tau_s: float | None = setting(
+        default=None, gt=0.0, unit="s", doc="ORCA's time horizon; null: lookahead_s"
     )
 
     @property

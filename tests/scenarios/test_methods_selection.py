@@ -112,3 +112,29 @@ def test_head_on_in_process_with_each_method(method: str) -> None:
         assert result.los_pairs == set(), method
         assert result.min_separation_m > 1000.0
         assert all(result.strategies[u] for u in ("east", "west"))
+
+
+def test_mvp_mode_and_orca_tau_reach_the_guidance_and_bad_values_name_the_field() -> None:
+    s = parse_scenario(_data(method="mvp", mvp_mode="speed", orca_tau_s=60), source="m.yaml")
+    guidance = agent_config(s, "a").guidance
+    assert (guidance.mvp_mode, guidance.orca_tau_s) == ("speed", 60.0)
+    default = agent_config(parse_scenario(_data(), source="m.yaml"), "a").guidance
+    assert (default.mvp_mode, default.orca_tau_s) == ("combined", None)
+    assert scenario_from_dict(scenario_to_dict(s)) == s
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(_data(mvp_mode="sideways"), source="m.yaml")
+    assert str(e.value) == (
+        "m.yaml: resolution.mvp_mode: 'sideways' must be one of speed, heading, combined"
+    )
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(_data(orca_tau_s=0), source="m.yaml")
+    assert "resolution.orca_tau_s" in str(e.value) and "> 0" in str(e.value)
+
+
+def test_mvp_speed_mode_flies_speed_changes_only_in_head_on() -> None:
+    """BlueSky's RMETHH SPD: the whole head-on is solved by speed, never by a turn."""
+    d = scenario_to_dict(load_scenario(LIBRARY_DIR / "head_on.yaml"))
+    d["resolution"].update(method="mvp", mvp_mode="speed")
+    result = run_in_process(d)
+    flown = {s for u in ("east", "west") for s in result.strategies[u]}
+    assert flown == {"speed"}, flown
