@@ -29,10 +29,16 @@ machines (docs/ARCHITECTURE.md, "Lockstep over Zenoh"):
    sent (the recorder uses them), once per simulated second and on every tick
    once done, but nobody waits for them. A tick that starts more than one
    step late is counted (`late_ticks`); one more than LATE_SILENCE_S late
-   transmits nothing, as a radio cannot send in the past.
+   transmits nothing, as a radio cannot send in the past. A sender that is
+   not heard on the bus for more than GAP_S and then heard again (a network
+   partition healed, a router restarted, a sender that stalled or came back
+   into range) is a `HearingGap`: logged as a warning when it closes and listed
+   in the final record (`node.hearing_gaps`).
 4. End. After the last tick (duration reached, or every process reported
-   done in the same tick) the participant's final record is published, then
-   a final marker; SIGINT or SIGTERM end the loop the same way, cleanly.
+   done in the same tick) the participant's final record is published (and,
+   with a log_dir, written as the last line of the process's own record,
+   kind "final"), then a final marker; SIGINT or SIGTERM end the loop the
+   same way, cleanly.
 """
 
 from __future__ import annotations
@@ -63,7 +69,9 @@ from broadcaster.bus.wire import (
 )
 
 __all__ = [
+    "GAP_S",
     "TRAFFIC_ID",
+    "HearingGap",
     "Node",
     "NodeSettings",
     "Participant",
@@ -74,6 +82,33 @@ log = logging.getLogger(__name__)
 
 LATE_SILENCE_S = 0.5  # real time: a tick this late (wall s) transmits nothing
 MARKER_INTERVAL_S = 1.0  # real time: simulated s between end-of-step markers
+# Real time: a sender unheard this long (simulated s) and then heard again is a gap.
+# Every transmitter puts a frame on the bus about every 0.1-0.5 s (broadcaster.schedule),
+# and the channel models drop frames at the receiver, after the bus: silence on the bus
+# this long is the network (or the sender, or the range), never the schedule.
+GAP_S = 2.0
+
+
+@dataclass(frozen=True)
+class HearingGap:
+    """Real time: sender ``icao`` was not heard on the bus between ``last_heard_t_s`` and
+    ``heard_again_t_s`` (the receiver's own clock, simulated s), more than GAP_S."""
+
+    icao: int
+    last_heard_t_s: float
+    heard_again_t_s: float
+
+    @property
+    def length_s(self) -> float:
+        return self.heard_again_t_s - self.last_heard_t_s
+
+    def to_wire(self) -> dict[str, Any]:
+        return {
+            "icao": f"{self.icao:06X}",
+            "last_heard_t_s": round(self.last_heard_t_s, 3),
+            "heard_again_t_s": round(self.heard_again_t_s, 3),
+            "length_s": round(self.length_s, 3),
+        }
 
 
 @dataclass
@@ -125,7 +160,8 @@ class NodeSettings:
     # companion computer) instead of waiting for the runner's start. Real time only.
     start_wall_epoch_s: float | None = None
     # Deployment: also write truth and events to <log_dir>/<id>.jsonl, flushed every
-    # second, so the UAV keeps its own record whoever listens.
+    # second, and the final record as its last line, so the UAV keeps its own record
+    # whoever listens.
     log_dir: str | None = None
 
 
@@ -158,6 +194,8 @@ class Node:
         self._tile_subs: dict[str, Any] = {}  # real time: tile -> its ADS-B subscriber
         self._tiles: frozenset[str] | None = None  # the tiles those subscribers cover
         self._cpu_at_start_s = 0.0
+        self._last_heard_s: dict[int, float] = {}  # real time: sender -> when last heard
+        self.gaps: list[HearingGap] = []
 
     # ---------------------------------------------------------------- receive
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -199,8 +237,10 @@ class Node:
                 if attachment is None:
                     raise ValueError("frame without metadata")
                 meta = FrameMeta.decode(attachment)
-                participant.hear(int(name, 16), payload, meta, self._now_s(), parsed.tile)
-                if self.settings.clock != "lockstep":
+                now_s = self._now_s()
+                participant.hear(int(name, 16), payload, meta, now_s, parsed.tile)
+                if now_s is not None:  # real time
+                    self._note_heard(int(name, 16), now_s)
                     # A frame due at t_sent_s goes on the air at the sender's next tick.
                     step_s = self.settings.step_s
                     t_put_s = math.ceil(meta.t_sent_s / step_s - 1e-6) * step_s
@@ -239,6 +279,20 @@ class Node:
             return None
         since_s = max(time.time() - self._tick_wall_s, 0.0) * s.time_scale
         return self._tick_t_s + min(since_s, s.step_s)
+
+    def _note_heard(self, icao: int, t_s: float) -> None:
+        last_s = self._last_heard_s.get(icao)
+        if last_s is not None and t_s - last_s > GAP_S:
+            gap = HearingGap(icao, last_s, t_s)
+            self.gaps.append(gap)
+            log.warning(
+                "%s: heard %06X again at t=%.1f s after %.1f s of silence",
+                self.settings.proc_id,
+                icao,
+                t_s,
+                gap.length_s,
+            )
+        self._last_heard_s[icao] = t_s if last_s is None else max(t_s, last_s)
 
     def _peer_gone(self, peer: str) -> None:
         if peer in self._live_peers:
@@ -454,6 +508,10 @@ class Node:
                 "delivery": _percentiles_ms(self._delivery_s),
                 "track_update": _percentiles_ms(self._update_s),
             }
+            record["node"]["hearing_gaps"] = [gap.to_wire() for gap in self.gaps]
+        if self._log is not None:
+            self._log.write(json.dumps({"t_s": step * s.step_s, "kind": "final", **record}) + "\n")
+            self._log.flush()
         self._put(
             session, self.keys.event(s.proc_id), FinalRecord(step * s.step_s, record).encode()
         )

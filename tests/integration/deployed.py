@@ -1,15 +1,21 @@
-"""Helpers for tests of deployed agents (`uavsim agent --config agent.yaml`)."""
+"""Helpers for tests of deployed agents (`uavsim agent --config agent.yaml`), and the
+`two_hosts` fixture (two network namespaces joined by a veth link)."""
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[2]
@@ -31,14 +37,17 @@ def agent_file(
     zenoh: dict[str, Any],
     tls: dict[str, str] | None = None,
     time_scale: float = 5.0,
+    duration_s: float = 260.0,
+    uav: dict[str, Any] | None = None,
 ) -> Path:
+    """`uav`: the UAV's section without its id (default: the PAIR head-on at 40 m/s)."""
     data: dict[str, Any] = {
         "run": run,
         "start_utc": start_utc,
-        "duration_s": 260,
+        "duration_s": duration_s,
         "time_scale": time_scale,
         "log_dir": str(folder / "logs"),
-        "uav": {"id": uav_id, "alt_m": 120, "speed_mps": 40, **PAIR[uav_id]},
+        "uav": {"id": uav_id, **(uav or {"alt_m": 120, "speed_mps": 40, **PAIR[uav_id]})},
         "separation": {"horizontal_m": 1000, "vertical_m": 100},
         "detection": {"lookahead_s": 60},
         "resolution": {"dv_max_mps": 8},
@@ -61,9 +70,16 @@ def read_log(
         if record["kind"] == "truth":
             a = record["aircraft"][0]
             truth[round(record["t_s"], 1)] = (a["x_m"], a["y_m"])
-        else:
+        elif record["kind"] != "final":
             events.append(record)
     return truth, events
+
+
+def final_record(folder: Path, uav_id: str) -> dict[str, Any]:
+    """The agent's final record: the last line of its own record (kind "final")."""
+    last = json.loads((folder / "logs" / f"{uav_id}.jsonl").read_text().splitlines()[-1])
+    assert last["kind"] == "final", last
+    return dict(last)
 
 
 def pair_outcome(folder: Path) -> dict[str, Any]:
@@ -92,3 +108,52 @@ def wait_all(procs: list[subprocess.Popen[str]], timeout_s: float) -> list[int]:
 
 def kinds(events: list[dict[str, Any]]) -> list[str]:
     return [e["kind"] for e in events]
+
+
+@dataclass(frozen=True)
+class TwoHosts:
+    """Two network namespaces joined by a veth pair: each host's name, address and
+    end of the link (``ip -n NAME link set LINK down`` cuts it)."""
+
+    names: tuple[str, str]
+    addrs: tuple[str, str]
+    links: tuple[str, str]
+
+
+def _ip(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(["ip", *args], capture_output=True, text=True)
+
+
+def ip_checked(*args: str) -> None:
+    result = _ip(*args)
+    assert result.returncode == 0, f"ip {' '.join(args)}: {result.stderr}"
+
+
+@pytest.fixture()
+def two_hosts() -> Iterator[TwoHosts]:
+    """Two hosts for the test (removed after it); skips, saying why, where namespaces
+    cannot be made (not root, no `ip`)."""
+    if os.geteuid() != 0 or shutil.which("ip") is None:
+        pytest.skip("needs root and iproute2 to make network namespaces")
+    suffix = f"{os.getpid() % 10000}"
+    subnet = f"10.{200 + os.getpid() % 50}.{os.getpid() % 250}"
+    hosts = TwoHosts(
+        names=(f"uavsim-a{suffix}", f"uavsim-b{suffix}"),
+        addrs=(f"{subnet}.1", f"{subnet}.2"),
+        links=(f"va{suffix}", f"vb{suffix}"),
+    )
+    made = _ip("netns", "add", hosts.names[0])
+    if made.returncode != 0:
+        pytest.skip(f"cannot make network namespaces here: {made.stderr.strip()}")
+    try:
+        ip_checked("netns", "add", hosts.names[1])
+        ip_checked("link", "add", hosts.links[0], "type", "veth", "peer", "name", hosts.links[1])
+        for name, addr, link in zip(hosts.names, hosts.addrs, hosts.links, strict=True):
+            ip_checked("link", "set", link, "netns", name)
+            ip_checked("-n", name, "addr", "add", f"{addr}/24", "dev", link)
+            ip_checked("-n", name, "link", "set", link, "up")
+            ip_checked("-n", name, "link", "set", "lo", "up")
+        yield hosts
+    finally:
+        for name in hosts.names:
+            _ip("netns", "del", name)

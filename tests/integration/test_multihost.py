@@ -6,54 +6,15 @@ It skips, saying why, where namespaces cannot be made (not root, no `ip`).
 
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
 import time
 
-import pytest
-from deployed import REPO, UAVSIM, agent_file, kinds, pair_outcome, wait_all
-
-SUFFIX = f"{os.getpid() % 10000}"
-HOSTS = (f"uavsim-a{SUFFIX}", f"uavsim-b{SUFFIX}")
-SUBNET = f"10.{200 + os.getpid() % 50}.{os.getpid() % 250}"
+from deployed import REPO, UAVSIM, TwoHosts, agent_file, kinds, pair_outcome, wait_all
 
 
-def _ip(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(["ip", *args], capture_output=True, text=True)
-
-
-@pytest.fixture()
-def two_hosts():
-    if os.geteuid() != 0 or shutil.which("ip") is None:
-        pytest.skip("needs root and iproute2 to make network namespaces")
-    made = _ip("netns", "add", HOSTS[0])
-    if made.returncode != 0:
-        pytest.skip(f"cannot make network namespaces here: {made.stderr.strip()}")
-    try:
-        steps = [
-            ("netns", "add", HOSTS[1]),
-            ("link", "add", f"va{SUFFIX}", "type", "veth", "peer", "name", f"vb{SUFFIX}"),
-            ("link", "set", f"va{SUFFIX}", "netns", HOSTS[0]),
-            ("link", "set", f"vb{SUFFIX}", "netns", HOSTS[1]),
-            ("-n", HOSTS[0], "addr", "add", f"{SUBNET}.1/24", "dev", f"va{SUFFIX}"),
-            ("-n", HOSTS[1], "addr", "add", f"{SUBNET}.2/24", "dev", f"vb{SUFFIX}"),
-            ("-n", HOSTS[0], "link", "set", f"va{SUFFIX}", "up"),
-            ("-n", HOSTS[1], "link", "set", f"vb{SUFFIX}", "up"),
-            ("-n", HOSTS[0], "link", "set", "lo", "up"),
-            ("-n", HOSTS[1], "link", "set", "lo", "up"),
-        ]
-        for step in steps:
-            result = _ip(*step)
-            assert result.returncode == 0, f"ip {' '.join(step)}: {result.stderr}"
-        yield HOSTS, (f"{SUBNET}.1", f"{SUBNET}.2")
-    finally:
-        for host in HOSTS:
-            _ip("netns", "del", host)
-
-
-def test_head_on_across_two_hosts_resolves_with_no_los(two_hosts, tmp_path):
-    (host_a, host_b), (addr_a, _addr_b) = two_hosts
+def test_head_on_across_two_hosts_resolves_with_no_los(two_hosts: TwoHosts, tmp_path):
+    host_a, host_b = two_hosts.names
+    addr_a = two_hosts.addrs[0]
     start_utc = time.time() + 8.0  # both companions agree on t = 0 (GNSS time)
     west = agent_file(
         tmp_path,

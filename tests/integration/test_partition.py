@@ -1,0 +1,160 @@
+"""A network partition between two hosts, 20 s long, then healed, in real time.
+
+Two deployed agents (`uavsim agent --config`) on two hosts (network namespaces joined
+by a veth link, peer to peer) fly head-on at 60 m/s, 7.9 km apart, time scale 1. Soon
+after they have each other's tracks, the link goes down (`ip link set ... down` on one
+host) for 20 s, well before the conflict, and comes back up. What a user of the fleet
+would see:
+
+- neither process dies, and each flies on: its own record has a truth line for every
+  tick, the gap included;
+- during the gap each coasts on the other's track (the estimate follows the other's
+  true position), drops it after the track timeout (10 s), and starts it again after
+  the heal;
+- each agent's final record (the last line of its own record) reports the gap: the
+  other's address, the time of the last frame before it and of the first after it;
+- the avoidance still works after the heal: the pair ends separated by more than R.
+
+The test skips, saying why, where namespaces cannot be made (not root, no `ip`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from deployed import REPO, UAVSIM, TwoHosts, agent_file, final_record, ip_checked, kinds, wait_all
+
+R_M = 1000.0
+TRACK_TIMEOUT_S = 10.0  # the tracker's default
+CUT_AT_S = 4.0  # t of the partition: both have had tracks for about 3 s
+HEAL_AT_S = CUT_AT_S + 20.0
+DURATION_S = 76.0  # closest approach (without avoidance) at t = 66 s
+SPEED_MPS = 60.0
+START_X_M = 3960.0
+GEOMETRY = {
+    "west": {"start_m": [-START_X_M, 0], "heading_deg": 90, "goal_m": [12000, 0]},
+    "east": {"start_m": [START_X_M, 0], "heading_deg": 270, "goal_m": [-12000, 0]},
+}
+
+
+def _truth_and_tracks(
+    folder: Path, uav_id: str
+) -> tuple[dict[float, tuple[float, float]], dict[float, list[dict[str, Any]]]]:
+    """Its true position at every tick, and its track records (1 Hz), by t (0.1 s)."""
+    truth: dict[float, tuple[float, float]] = {}
+    tracks: dict[float, list[dict[str, Any]]] = {}
+    for line in (folder / "logs" / f"{uav_id}.jsonl").read_text().splitlines():
+        record = json.loads(line)
+        if record["kind"] == "truth":
+            t = round(record["t_s"], 1)
+            a = record["aircraft"][0]
+            truth[t] = (a["x_m"], a["y_m"])
+            if record["tracks"]:
+                tracks[t] = record["tracks"]
+    return truth, tracks
+
+
+def _sleep_until(wall_s: float) -> None:
+    time.sleep(max(wall_s - time.time(), 0.0))
+
+
+@pytest.mark.slow
+def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHosts, tmp_path):
+    host_a, host_b = two_hosts.names
+    addr_a = two_hosts.addrs[0]
+    start_utc = time.time() + 5.0  # both companions agree on t = 0 (GNSS time)
+    files = {
+        uav_id: agent_file(
+            tmp_path,
+            uav_id,
+            run="partition",
+            start_utc=start_utc,
+            time_scale=1.0,
+            duration_s=DURATION_S,
+            uav={"alt_m": 120, "speed_mps": SPEED_MPS, **GEOMETRY[uav_id]},
+            zenoh={"mode": "peer", "multicast_scouting": False, **links},
+        )
+        for uav_id, links in (
+            ("west", {"listen": [f"tcp/{addr_a}:7447"]}),
+            ("east", {"connect": [f"tcp/{addr_a}:7447"]}),
+        )
+    }
+    procs = [
+        subprocess.Popen(
+            ["ip", "netns", "exec", host, *UAVSIM, "agent", "--config", str(files[uav_id])],
+            cwd=REPO,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        for host, uav_id in ((host_a, "west"), (host_b, "east"))
+    ]
+    try:
+        _sleep_until(start_utc + CUT_AT_S)
+        ip_checked("-n", host_a, "link", "set", two_hosts.links[0], "down")
+        _sleep_until(start_utc + HEAL_AT_S)
+        ip_checked("-n", host_a, "link", "set", two_hosts.links[0], "up")
+        alive_after_heal = [p.poll() is None for p in procs]
+    finally:
+        codes = wait_all(procs, timeout_s=DURATION_S + 30.0)
+    logs = [p.stdout.read() if p.stdout else "" for p in procs]
+    assert alive_after_heal == [True, True], logs
+    assert codes == [0, 0], logs
+
+    truth = {}
+    for uav_id, other in (("west", "east"), ("east", "west")):
+        truth[uav_id], tracks = _truth_and_tracks(tmp_path, uav_id)
+        # It flew on through the gap: a truth line for every tick of the run.
+        assert len(truth[uav_id]) == round(DURATION_S / 0.1) + 1, uav_id
+        events = [e for e in _events(tmp_path, uav_id)]
+        started = [e["t_s"] for e in events if e["kind"] == "track_started"]
+        dropped = [e["t_s"] for e in events if e["kind"] == "track_dropped"]
+        # tracked before the cut, dropped after the timeout, started again after the heal
+        assert started and started[0] < CUT_AT_S, events
+        assert len(dropped) == 1, events
+        assert CUT_AT_S + TRACK_TIMEOUT_S - 1.0 < dropped[0] < HEAL_AT_S, (dropped, events)
+        assert len(started) == 2 and started[1] > HEAL_AT_S, events
+        assert "resolution" in kinds(events), events
+
+        # Coasting: 5 s into the gap the track is still there, predicted where the
+        # other really is (straight flight: dead reckoning is good to well under R).
+        coast_t = min(t for t in tracks if t >= CUT_AT_S + 5.0)
+        assert coast_t < CUT_AT_S + TRACK_TIMEOUT_S - 1.0, sorted(tracks)
+        other_truth = _truth_and_tracks(tmp_path, other)[0][coast_t]
+        (estimate,) = tracks[coast_t]
+        error_m = math.dist((estimate["x_m"], estimate["y_m"]), other_truth)
+        assert error_m < 0.2 * R_M, (coast_t, estimate, other_truth)
+        # no track of the other between the drop and the heal
+        assert not [t for t in tracks if dropped[0] + 0.5 < t < HEAL_AT_S], sorted(tracks)
+
+        # The gap is reported in the agent's own final record.
+        final = final_record(tmp_path, uav_id)
+        other_icao = _icao(tmp_path, other)
+        gaps = final["node"]["hearing_gaps"]
+        assert [g["icao"] for g in gaps] == [other_icao], gaps
+        (gap,) = gaps
+        assert CUT_AT_S - 1.0 < gap["last_heard_t_s"] <= CUT_AT_S + 0.5, gap
+        assert HEAL_AT_S <= gap["heard_again_t_s"] < started[1], (gap, started)
+        assert gap["length_s"] >= HEAL_AT_S - CUT_AT_S - 0.5, gap
+
+    common = sorted(set(truth["west"]) & set(truth["east"]))
+    min_sep_m = min(math.dist(truth["west"][t], truth["east"][t]) for t in common)
+    assert min_sep_m > R_M, min_sep_m
+
+
+def _events(folder: Path, uav_id: str) -> list[dict[str, Any]]:
+    lines = (folder / "logs" / f"{uav_id}.jsonl").read_text().splitlines()
+    return [r for r in map(json.loads, lines) if r["kind"] not in ("truth", "final")]
+
+
+def _icao(folder: Path, uav_id: str) -> str:
+    """The address `uav_id` broadcast under (from its own truth)."""
+    with open(folder / "logs" / f"{uav_id}.jsonl") as log:
+        first = json.loads(log.readline())
+    return str(first["aircraft"][0]["icao"])
