@@ -28,13 +28,16 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from deployed import REPO, UAVSIM, TwoHosts, agent_file, final_record, ip_checked, kinds, wait_all
+from deployed import REPO, UAVSIM, TwoHosts, agent_file, final_record, ip_checked, wait_all
 
 R_M = 1000.0
 TRACK_TIMEOUT_S = 10.0  # the tracker's default
-CUT_AT_S = 4.0  # t of the partition: both have had tracks for about 3 s
-HEAL_AT_S = CUT_AT_S + 20.0
-DURATION_S = 76.0  # closest approach (without avoidance) at t = 66 s
+GAP_S = 20.0
+CUT_BY_S = 12.0  # the cut comes once both have the other's track, by this t at the latest
+# The agents' clocks against the test's (wall) clock: a process starved of CPU runs its
+# ticks late, so the times it records may trail the wall clock by a second or two.
+SLACK_S = 2.0
+DURATION_S = 70.0  # closest approach (without avoidance) at t = 66 s
 SPEED_MPS = 60.0
 START_X_M = 3960.0
 GEOMETRY = {
@@ -60,8 +63,15 @@ def _truth_and_tracks(
     return truth, tracks
 
 
-def _sleep_until(wall_s: float) -> None:
-    time.sleep(max(wall_s - time.time(), 0.0))
+def _wait_for_tracks(folder: Path, start_utc: float) -> None:
+    """Until both agents' records show a track of the other (each flushes every second).
+    On a loaded machine the processes may take seconds to start and catch up."""
+    while time.time() < start_utc + CUT_BY_S:
+        logs = [folder / "logs" / f"{uav_id}.jsonl" for uav_id in ("west", "east")]
+        if all(p.exists() and '"track_started"' in p.read_text() for p in logs):
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"the agents did not hear each other by t = {CUT_BY_S} s")
 
 
 @pytest.mark.slow
@@ -96,10 +106,12 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
         for host, uav_id in ((host_a, "west"), (host_b, "east"))
     ]
     try:
-        _sleep_until(start_utc + CUT_AT_S)
+        _wait_for_tracks(tmp_path, start_utc)
         ip_checked("-n", host_a, "link", "set", two_hosts.links[0], "down")
-        _sleep_until(start_utc + HEAL_AT_S)
+        cut_t_s = time.time() - start_utc  # the agents' clock (time scale 1)
+        time.sleep(GAP_S)
         ip_checked("-n", host_a, "link", "set", two_hosts.links[0], "up")
+        heal_t_s = time.time() - start_utc
         alive_after_heal = [p.poll() is None for p in procs]
     finally:
         codes = wait_all(procs, timeout_s=DURATION_S + 30.0)
@@ -112,26 +124,27 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
         truth[uav_id], tracks = _truth_and_tracks(tmp_path, uav_id)
         # It flew on through the gap: a truth line for every tick of the run.
         assert len(truth[uav_id]) == round(DURATION_S / 0.1) + 1, uav_id
-        events = [e for e in _events(tmp_path, uav_id)]
+        events = _events(tmp_path, uav_id)
         started = [e["t_s"] for e in events if e["kind"] == "track_started"]
         dropped = [e["t_s"] for e in events if e["kind"] == "track_dropped"]
         # tracked before the cut, dropped after the timeout, started again after the heal
-        assert started and started[0] < CUT_AT_S, events
+        assert started and started[0] < cut_t_s, events
         assert len(dropped) == 1, events
-        assert CUT_AT_S + TRACK_TIMEOUT_S - 1.0 < dropped[0] < HEAL_AT_S, (dropped, events)
-        assert len(started) == 2 and started[1] > HEAL_AT_S, events
-        assert "resolution" in kinds(events), events
+        assert cut_t_s + TRACK_TIMEOUT_S - SLACK_S < dropped[0] < heal_t_s, (dropped, events)
+        assert len(started) == 2 and started[1] > heal_t_s - SLACK_S, events
+        # after the heal it resolves the conflict again, on the track it started anew
+        assert [e for e in events if e["kind"] == "resolution" and e["t_s"] >= started[1]], events
 
         # Coasting: 5 s into the gap the track is still there, predicted where the
         # other really is (straight flight: dead reckoning is good to well under R).
-        coast_t = min(t for t in tracks if t >= CUT_AT_S + 5.0)
-        assert coast_t < CUT_AT_S + TRACK_TIMEOUT_S - 1.0, sorted(tracks)
+        coast_t = min(t for t in tracks if t >= cut_t_s + 5.0)
+        assert coast_t < cut_t_s + TRACK_TIMEOUT_S - SLACK_S, sorted(tracks)
         other_truth = _truth_and_tracks(tmp_path, other)[0][coast_t]
         (estimate,) = tracks[coast_t]
         error_m = math.dist((estimate["x_m"], estimate["y_m"]), other_truth)
         assert error_m < 0.2 * R_M, (coast_t, estimate, other_truth)
         # no track of the other between the drop and the heal
-        assert not [t for t in tracks if dropped[0] + 0.5 < t < HEAL_AT_S], sorted(tracks)
+        assert not [t for t in tracks if dropped[0] + 0.5 < t < heal_t_s], sorted(tracks)
 
         # The gap is reported in the agent's own final record.
         final = final_record(tmp_path, uav_id)
@@ -139,9 +152,9 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
         gaps = final["node"]["hearing_gaps"]
         assert [g["icao"] for g in gaps] == [other_icao], gaps
         (gap,) = gaps
-        assert CUT_AT_S - 1.0 < gap["last_heard_t_s"] <= CUT_AT_S + 0.5, gap
-        assert HEAL_AT_S <= gap["heard_again_t_s"] < started[1], (gap, started)
-        assert gap["length_s"] >= HEAL_AT_S - CUT_AT_S - 0.5, gap
+        assert cut_t_s - SLACK_S < gap["last_heard_t_s"] <= cut_t_s + 0.5, gap
+        assert heal_t_s - SLACK_S < gap["heard_again_t_s"] <= started[1], (gap, started)
+        assert gap["length_s"] > GAP_S - SLACK_S, gap
 
     common = sorted(set(truth["west"]) & set(truth["east"]))
     min_sep_m = min(math.dist(truth["west"][t], truth["east"][t]) for t in common)

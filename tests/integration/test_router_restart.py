@@ -1,0 +1,162 @@
+"""The fleet's router killed (SIGKILL) mid-run and restarted on the same endpoint.
+
+Two deployed agents (`uavsim agent --config`) in client mode reach each other only
+through one `uavsim router` on loopback, flying head-on at 60 m/s in real time (time
+scale 1). Once each has the other's track, the router is killed with SIGKILL, and
+started again on the same endpoint 4 s later. What a user of the fleet would see:
+
+- neither agent dies; each reconnects by itself and flies to the end of the run
+  (exit code 0);
+- nothing already recorded is lost: each agent's own record has a truth line for every
+  tick, the events from before the kill and its final record;
+- each agent's final record reports the gap (the other's address, its last frame before
+  the kill, its first after the restart);
+- the tracks come back: at the end each has a track of the other, where the other
+  really is, and the pair ends separated by more than R.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import socket
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from deployed import REPO, UAVSIM, agent_file, final_record, wait_all
+
+R_M = 1000.0
+ROUTER_DOWN_S = 4.0
+KILL_BY_S = 10.0  # the kill comes once both have the other's track, by this t at the latest
+SLACK_S = 2.0  # agents' recorded times may trail the wall clock on a loaded machine
+DURATION_S = 50.0  # closest approach (without avoidance) at t = 40 s
+STEP_S = 0.1
+GEOMETRY = {
+    "west": {"start_m": [-2400, 0], "heading_deg": 90, "goal_m": [12000, 0]},
+    "east": {"start_m": [2400, 0], "heading_deg": 270, "goal_m": [-12000, 0]},
+}
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _start_router(endpoint: str) -> subprocess.Popen[str]:
+    router = subprocess.Popen(
+        [*UAVSIM, "router", "--listen", endpoint],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    assert router.stdout is not None
+    line = router.stdout.readline()  # it prints once it listens
+    assert "listening" in line, line
+    return router
+
+
+def _records(folder: Path, uav_id: str) -> list[dict[str, Any]]:
+    """The agent's record as far as it is on disk (a line being written is left out)."""
+    text = (folder / "logs" / f"{uav_id}.jsonl").read_text()
+    return [json.loads(line) for line in text[: text.rfind("\n") + 1].splitlines()]
+
+
+def _wait_for_tracks(folder: Path, start_utc: float) -> None:
+    while time.time() < start_utc + KILL_BY_S:
+        logs = [folder / "logs" / f"{uav_id}.jsonl" for uav_id in ("west", "east")]
+        if all(p.exists() and '"track_started"' in p.read_text() for p in logs):
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"the agents did not hear each other by t = {KILL_BY_S} s")
+
+
+@pytest.mark.slow
+def test_router_killed_and_restarted_agents_reconnect_and_keep_records(tmp_path):
+    endpoint = f"tcp/127.0.0.1:{_free_port()}"
+    router = _start_router(endpoint)
+    agents: list[subprocess.Popen[str]] = []
+    try:
+        start_utc = time.time() + 5.0
+        for uav_id in ("west", "east"):
+            config = agent_file(
+                tmp_path,
+                uav_id,
+                run="routerrestart",
+                start_utc=start_utc,
+                time_scale=1.0,
+                duration_s=DURATION_S,
+                uav={"alt_m": 120, "speed_mps": 60, **GEOMETRY[uav_id]},
+                zenoh={"mode": "client", "connect": [endpoint], "multicast_scouting": False},
+            )
+            agents.append(
+                subprocess.Popen(
+                    [*UAVSIM, "agent", "--config", str(config)],
+                    cwd=REPO,
+                    stdout=subprocess.PIPE,
+                    stderr=subprocess.STDOUT,
+                    text=True,
+                )
+            )
+        _wait_for_tracks(tmp_path, start_utc)
+        router.kill()  # SIGKILL: no goodbye to anyone
+        router.wait()
+        kill_t_s = time.time() - start_utc  # the agents' clock (time scale 1)
+        before_kill = {uav_id: _records(tmp_path, uav_id) for uav_id in ("west", "east")}
+        time.sleep(ROUTER_DOWN_S)
+        router = _start_router(endpoint)
+        restart_t_s = time.time() - start_utc
+        alive_after_restart = [p.poll() is None for p in agents]
+        codes = wait_all(agents, timeout_s=DURATION_S + 30.0)
+    finally:
+        for p in [*agents, router]:
+            if p.poll() is None:
+                p.kill()
+            p.wait()
+    logs = [p.stdout.read() if p.stdout else "" for p in agents]
+    assert alive_after_restart == [True, True], logs
+    assert codes == [0, 0], logs
+
+    truth: dict[str, dict[float, tuple[float, float]]] = {}
+    for uav_id in ("west", "east"):
+        records = _records(tmp_path, uav_id)
+        # Nothing written before the kill is lost, and the record goes on to the end.
+        assert records[: len(before_kill[uav_id])] == before_kill[uav_id], uav_id
+        truth[uav_id] = {
+            round(r["t_s"], 1): (r["aircraft"][0]["x_m"], r["aircraft"][0]["y_m"])
+            for r in records
+            if r["kind"] == "truth"
+        }
+        assert len(truth[uav_id]) == round(DURATION_S / STEP_S) + 1, uav_id
+        assert any(r["kind"] == "track_started" and r["t_s"] < kill_t_s for r in records)
+        assert records[-1]["kind"] == "final", records[-1]
+
+    for uav_id, other in (("west", "east"), ("east", "west")):
+        records = _records(tmp_path, uav_id)
+        other_icao = next(r for r in _records(tmp_path, other) if r["kind"] == "truth")["aircraft"][
+            0
+        ]["icao"]
+        # The gap, in its own final record: from about the kill to after the restart.
+        gaps = final_record(tmp_path, uav_id)["node"]["hearing_gaps"]
+        assert [g["icao"] for g in gaps] == [other_icao], gaps
+        (gap,) = gaps
+        assert kill_t_s - SLACK_S < gap["last_heard_t_s"] <= kill_t_s + 0.5, (gap, kill_t_s)
+        assert gap["heard_again_t_s"] > restart_t_s - SLACK_S, (gap, restart_t_s)
+        assert gap["length_s"] > ROUTER_DOWN_S - SLACK_S, gap
+        # Tracking came back: at the end it tracks the other where the other is.
+        end_t = DURATION_S  # the last tick; track estimates are recorded every second
+        (end_tracks,) = [
+            r["tracks"] for r in records if r["kind"] == "truth" and round(r["t_s"], 1) == end_t
+        ]
+        assert end_t > gap["heard_again_t_s"] + 10.0  # beyond the 10 s track timeout
+        assert [t["target_icao"] for t in end_tracks] == [other_icao], end_tracks
+        error_m = math.dist((end_tracks[0]["x_m"], end_tracks[0]["y_m"]), truth[other][end_t])
+        assert error_m < 0.2 * R_M, (end_tracks, truth[other][end_t])
+
+    common = sorted(set(truth["west"]) & set(truth["east"]))
+    min_sep_m = min(math.dist(truth["west"][t], truth["east"][t]) for t in common)
+    assert min_sep_m > R_M, min_sep_m
