@@ -9,6 +9,7 @@ certificates::
     duration_s: 3600            # how long to fly before stopping on its own
     time_scale: 1               # simulated s per wall s: 1 in flight; more for demos and tests
     log_dir: logs               # optional: <log_dir>/<id>.jsonl, the UAV's own record
+                                # (truth, events; its final record is the last line)
     uav: {id, icao?, callsign?, start_m: [x, y], alt_m, heading_deg, speed_mps, goal_m: [x, y]}
     origin / separation / detection / resolution / adsb / tracker / performance:
                                 # optional, exactly as in a scenario file (same defaults)

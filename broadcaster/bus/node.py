@@ -83,9 +83,10 @@ log = logging.getLogger(__name__)
 LATE_SILENCE_S = 0.5  # real time: a tick this late (wall s) transmits nothing
 MARKER_INTERVAL_S = 1.0  # real time: simulated s between end-of-step markers
 # Real time: a sender unheard this long (simulated s) and then heard again is a gap.
-# Every transmitter puts a frame on the bus about every 0.1-0.5 s (broadcaster.schedule),
-# and the channel models drop frames at the receiver, after the bus: silence on the bus
-# this long is the network (or the sender, or the range), never the schedule.
+# A transmitter puts about four frames a second on the bus, positions and velocities
+# every 0.4-0.6 s each (broadcaster.schedule), and the channel models drop frames at the
+# receiver, after the bus: silence on the bus this long is the network (or the sender,
+# or the range), never the schedule.
 GAP_S = 2.0
 
 
