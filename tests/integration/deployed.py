@@ -75,11 +75,35 @@ def read_log(
     return truth, events
 
 
+def records(folder: Path, uav_id: str) -> list[dict[str, Any]]:
+    """The agent's own record as far as it is on disk (a line being written is left out)."""
+    text = (folder / "logs" / f"{uav_id}.jsonl").read_text()
+    return [json.loads(line) for line in text[: text.rfind("\n") + 1].splitlines()]
+
+
 def final_record(folder: Path, uav_id: str) -> dict[str, Any]:
     """The agent's final record: the last line of its own record (kind "final")."""
-    last = json.loads((folder / "logs" / f"{uav_id}.jsonl").read_text().splitlines()[-1])
+    last = records(folder, uav_id)[-1]
     assert last["kind"] == "final", last
-    return dict(last)
+    return last
+
+
+def icao_of(folder: Path, uav_id: str) -> str:
+    """The address the agent broadcast under (from its own truth)."""
+    return str(
+        next(r for r in records(folder, uav_id) if r["kind"] == "truth")["aircraft"][0]["icao"]
+    )
+
+
+def wait_until_tracked(folder: Path, uav_ids: tuple[str, ...], by_wall_s: float) -> None:
+    """Until every agent's own record shows a track started (records are flushed every
+    second); on a loaded machine processes may take seconds to start and catch up."""
+    while time.time() < by_wall_s:
+        logs = [folder / "logs" / f"{uav_id}.jsonl" for uav_id in uav_ids]
+        if all(p.exists() and '"track_started"' in p.read_text() for p in logs):
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"{uav_ids} did not all start a track in time")
 
 
 def pair_outcome(folder: Path) -> dict[str, Any]:

@@ -1,26 +1,26 @@
 """A network partition between two hosts, 20 s long, then healed, in real time.
 
 Two deployed agents (`uavsim agent --config`) on two hosts (network namespaces joined
-by a veth link, peer to peer) fly head-on at 60 m/s, 7.9 km apart, time scale 1. Soon
-after they have each other's tracks, the link goes down (`ip link set ... down` on one
-host) for 20 s, well before the conflict, and comes back up. What a user of the fleet
-would see:
+by a veth link, peer to peer) fly head-on at 60 m/s, 7.9 km apart, time scale 1: the
+closest approach would be at t = 66 s. As soon as each has the other's track (and,
+with the 60 s look-ahead, has turned to avoid it), the link goes down (`ip link set
+... down` on one host) for 20 s, and comes back up. What a user of the fleet would see:
 
 - neither process dies, and each flies on: its own record has a truth line for every
   tick, the gap included;
 - during the gap each coasts on the other's track (the estimate follows the other's
-  true position), drops it after the track timeout (10 s), and starts it again after
-  the heal;
+  true position), drops it after the track timeout (10 s; the conflict is then cleared
+  and the UAV flies direct again, blind), and starts it again after the heal;
+- after the heal each detects the conflict again and resolves it: the pair ends
+  separated by more than R;
 - each agent's final record (the last line of its own record) reports the gap: the
-  other's address, the time of the last frame before it and of the first after it;
-- the avoidance still works after the heal: the pair ends separated by more than R.
+  other's address, the time of the last frame before it and of the first after it.
 
 The test skips, saying why, where namespaces cannot be made (not root, no `ip`).
 """
 
 from __future__ import annotations
 
-import json
 import math
 import subprocess
 import time
@@ -28,7 +28,18 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from deployed import REPO, UAVSIM, TwoHosts, agent_file, final_record, ip_checked, wait_all
+from deployed import (
+    REPO,
+    UAVSIM,
+    TwoHosts,
+    agent_file,
+    final_record,
+    icao_of,
+    ip_checked,
+    records,
+    wait_all,
+    wait_until_tracked,
+)
 
 R_M = 1000.0
 TRACK_TIMEOUT_S = 10.0  # the tracker's default
@@ -52,8 +63,7 @@ def _truth_and_tracks(
     """Its true position at every tick, and its track records (1 Hz), by t (0.1 s)."""
     truth: dict[float, tuple[float, float]] = {}
     tracks: dict[float, list[dict[str, Any]]] = {}
-    for line in (folder / "logs" / f"{uav_id}.jsonl").read_text().splitlines():
-        record = json.loads(line)
+    for record in records(folder, uav_id):
         if record["kind"] == "truth":
             t = round(record["t_s"], 1)
             a = record["aircraft"][0]
@@ -61,17 +71,6 @@ def _truth_and_tracks(
             if record["tracks"]:
                 tracks[t] = record["tracks"]
     return truth, tracks
-
-
-def _wait_for_tracks(folder: Path, start_utc: float) -> None:
-    """Until both agents' records show a track of the other (each flushes every second).
-    On a loaded machine the processes may take seconds to start and catch up."""
-    while time.time() < start_utc + CUT_BY_S:
-        logs = [folder / "logs" / f"{uav_id}.jsonl" for uav_id in ("west", "east")]
-        if all(p.exists() and '"track_started"' in p.read_text() for p in logs):
-            return
-        time.sleep(0.2)
-    raise AssertionError(f"the agents did not hear each other by t = {CUT_BY_S} s")
 
 
 @pytest.mark.slow
@@ -106,13 +105,17 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
         for host, uav_id in ((host_a, "west"), (host_b, "east"))
     ]
     try:
-        _wait_for_tracks(tmp_path, start_utc)
+        wait_until_tracked(tmp_path, ("west", "east"), by_wall_s=start_utc + CUT_BY_S)
         ip_checked("-n", host_a, "link", "set", two_hosts.links[0], "down")
         cut_t_s = time.time() - start_utc  # the agents' clock (time scale 1)
         time.sleep(GAP_S)
         ip_checked("-n", host_a, "link", "set", two_hosts.links[0], "up")
         heal_t_s = time.time() - start_utc
         alive_after_heal = [p.poll() is None for p in procs]
+    except BaseException:
+        for p in procs:
+            p.kill()
+        raise
     finally:
         codes = wait_all(procs, timeout_s=DURATION_S + 30.0)
     logs = [p.stdout.read() if p.stdout else "" for p in procs]
@@ -124,7 +127,7 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
         truth[uav_id], tracks = _truth_and_tracks(tmp_path, uav_id)
         # It flew on through the gap: a truth line for every tick of the run.
         assert len(truth[uav_id]) == round(DURATION_S / 0.1) + 1, uav_id
-        events = _events(tmp_path, uav_id)
+        events = [r for r in records(tmp_path, uav_id) if r["kind"] not in ("truth", "final")]
         started = [e["t_s"] for e in events if e["kind"] == "track_started"]
         dropped = [e["t_s"] for e in events if e["kind"] == "track_dropped"]
         # tracked before the cut, dropped after the timeout, started again after the heal
@@ -135,8 +138,8 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
         # after the heal it resolves the conflict again, on the track it started anew
         assert [e for e in events if e["kind"] == "resolution" and e["t_s"] >= started[1]], events
 
-        # Coasting: 5 s into the gap the track is still there, predicted where the
-        # other really is (straight flight: dead reckoning is good to well under R).
+        # Coasting: 5 s into the gap the track is still there, predicted near where the
+        # other really is (a track frozen at its last update would be 300 m off by then).
         coast_t = min(t for t in tracks if t >= cut_t_s + 5.0)
         assert coast_t < cut_t_s + TRACK_TIMEOUT_S - SLACK_S, sorted(tracks)
         other_truth = _truth_and_tracks(tmp_path, other)[0][coast_t]
@@ -148,7 +151,7 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
 
         # The gap is reported in the agent's own final record.
         final = final_record(tmp_path, uav_id)
-        other_icao = _icao(tmp_path, other)
+        other_icao = icao_of(tmp_path, other)
         gaps = final["node"]["hearing_gaps"]
         assert [g["icao"] for g in gaps] == [other_icao], gaps
         (gap,) = gaps
@@ -159,15 +162,3 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
     common = sorted(set(truth["west"]) & set(truth["east"]))
     min_sep_m = min(math.dist(truth["west"][t], truth["east"][t]) for t in common)
     assert min_sep_m > R_M, min_sep_m
-
-
-def _events(folder: Path, uav_id: str) -> list[dict[str, Any]]:
-    lines = (folder / "logs" / f"{uav_id}.jsonl").read_text().splitlines()
-    return [r for r in map(json.loads, lines) if r["kind"] not in ("truth", "final")]
-
-
-def _icao(folder: Path, uav_id: str) -> str:
-    """The address `uav_id` broadcast under (from its own truth)."""
-    with open(folder / "logs" / f"{uav_id}.jsonl") as log:
-        first = json.loads(log.readline())
-    return str(first["aircraft"][0]["icao"])

@@ -17,16 +17,22 @@ started again on the same endpoint 4 s later. What a user of the fleet would see
 
 from __future__ import annotations
 
-import json
 import math
 import socket
 import subprocess
 import time
-from pathlib import Path
-from typing import Any
 
 import pytest
-from deployed import REPO, UAVSIM, agent_file, final_record, wait_all
+from deployed import (
+    REPO,
+    UAVSIM,
+    agent_file,
+    final_record,
+    icao_of,
+    records,
+    wait_all,
+    wait_until_tracked,
+)
 
 R_M = 1000.0
 ROUTER_DOWN_S = 4.0
@@ -60,21 +66,6 @@ def _start_router(endpoint: str) -> subprocess.Popen[str]:
     return router
 
 
-def _records(folder: Path, uav_id: str) -> list[dict[str, Any]]:
-    """The agent's record as far as it is on disk (a line being written is left out)."""
-    text = (folder / "logs" / f"{uav_id}.jsonl").read_text()
-    return [json.loads(line) for line in text[: text.rfind("\n") + 1].splitlines()]
-
-
-def _wait_for_tracks(folder: Path, start_utc: float) -> None:
-    while time.time() < start_utc + KILL_BY_S:
-        logs = [folder / "logs" / f"{uav_id}.jsonl" for uav_id in ("west", "east")]
-        if all(p.exists() and '"track_started"' in p.read_text() for p in logs):
-            return
-        time.sleep(0.2)
-    raise AssertionError(f"the agents did not hear each other by t = {KILL_BY_S} s")
-
-
 @pytest.mark.slow
 def test_router_killed_and_restarted_agents_reconnect_and_keep_records(tmp_path):
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
@@ -102,11 +93,11 @@ def test_router_killed_and_restarted_agents_reconnect_and_keep_records(tmp_path)
                     text=True,
                 )
             )
-        _wait_for_tracks(tmp_path, start_utc)
+        wait_until_tracked(tmp_path, ("west", "east"), by_wall_s=start_utc + KILL_BY_S)
         router.kill()  # SIGKILL: no goodbye to anyone
         router.wait()
         kill_t_s = time.time() - start_utc  # the agents' clock (time scale 1)
-        before_kill = {uav_id: _records(tmp_path, uav_id) for uav_id in ("west", "east")}
+        before_kill = {uav_id: records(tmp_path, uav_id) for uav_id in ("west", "east")}
         time.sleep(ROUTER_DOWN_S)
         router = _start_router(endpoint)
         restart_t_s = time.time() - start_utc
@@ -123,23 +114,21 @@ def test_router_killed_and_restarted_agents_reconnect_and_keep_records(tmp_path)
 
     truth: dict[str, dict[float, tuple[float, float]]] = {}
     for uav_id in ("west", "east"):
-        records = _records(tmp_path, uav_id)
+        own = records(tmp_path, uav_id)
         # Nothing written before the kill is lost, and the record goes on to the end.
-        assert records[: len(before_kill[uav_id])] == before_kill[uav_id], uav_id
+        assert own[: len(before_kill[uav_id])] == before_kill[uav_id], uav_id
         truth[uav_id] = {
             round(r["t_s"], 1): (r["aircraft"][0]["x_m"], r["aircraft"][0]["y_m"])
-            for r in records
+            for r in own
             if r["kind"] == "truth"
         }
         assert len(truth[uav_id]) == round(DURATION_S / STEP_S) + 1, uav_id
-        assert any(r["kind"] == "track_started" and r["t_s"] < kill_t_s for r in records)
-        assert records[-1]["kind"] == "final", records[-1]
+        assert any(r["kind"] == "track_started" and r["t_s"] < kill_t_s for r in own)
+        assert own[-1]["kind"] == "final", own[-1]
 
     for uav_id, other in (("west", "east"), ("east", "west")):
-        records = _records(tmp_path, uav_id)
-        other_icao = next(r for r in _records(tmp_path, other) if r["kind"] == "truth")["aircraft"][
-            0
-        ]["icao"]
+        own = records(tmp_path, uav_id)
+        other_icao = icao_of(tmp_path, other)
         # The gap, in its own final record: from about the kill to after the restart.
         gaps = final_record(tmp_path, uav_id)["node"]["hearing_gaps"]
         assert [g["icao"] for g in gaps] == [other_icao], gaps
@@ -150,7 +139,7 @@ def test_router_killed_and_restarted_agents_reconnect_and_keep_records(tmp_path)
         # Tracking came back: at the end it tracks the other where the other is.
         end_t = DURATION_S  # the last tick; track estimates are recorded every second
         (end_tracks,) = [
-            r["tracks"] for r in records if r["kind"] == "truth" and round(r["t_s"], 1) == end_t
+            r["tracks"] for r in own if r["kind"] == "truth" and round(r["t_s"], 1) == end_t
         ]
         assert end_t > gap["heard_again_t_s"] + 10.0  # beyond the 10 s track timeout
         assert [t["target_icao"] for t in end_tracks] == [other_icao], end_tracks
