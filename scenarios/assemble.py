@@ -63,6 +63,7 @@ def node_settings(scenario: Scenario, run: str, proc_id: str) -> NodeSettings:
         duration_s=scenario.duration_s,
         clock=scenario.clock,
         time_scale=scenario.time_scale,
+        clock_offset_s=next((u.clock_offset_s for u in scenario.uavs if u.id == proc_id), 0.0),
     )
 
 

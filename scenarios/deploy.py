@@ -239,6 +239,7 @@ def load_agent_file(path: str | Path) -> AgentFile:
             deployment.start_utc if deployment.start_utc is not None else time.time()
         ),
         log_dir=str((path.parent / log_dir).resolve()) if log_dir else None,
+        clock_offset_s=scenario.uavs[0].clock_offset_s,  # a fault for tests; 0 in flight
     )
     process = AgentProcessConfig(node=settings, agent=agent_config(scenario, uav_id))
     return AgentFile(scenario, process, deployment.zenoh, tls)

@@ -45,6 +45,7 @@ from broadcaster.bus.zenoh_io import make_config, zenoh_argv
 from broadcaster.config import dump_json
 from scenarios.assemble import agent_process, process_ids, traffic_process
 from scenarios.metrics import summarise
+from scenarios.realtime_health import realtime_health
 from scenarios.record import Fault
 from scenarios.recorder import Recorder
 from scenarios.report import format_table, write_outputs
@@ -272,14 +273,22 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
         wall_time_s=wall_time_s,
         sim_time_s=recorder.sim_time_s,
     )
-    write_outputs(out_dir, scenario_dict, recorder.record, summary)
     # How each process ran on this machine (ticks, late ticks, CPU, memory, real-time
-    # latency): wall-clock facts, kept out of the deterministic summary.
+    # latency): wall-clock facts, kept out of the deterministic summary; in real time the
+    # summary says whether the machine kept up (scenarios.realtime_health).
     processes = {pid: recorder.final[pid].get("node", {}) for pid in sorted(recorder.final)}
+    health = None
+    if scenario.clock == "realtime":
+        health = realtime_health(processes, tuple(procs_ids))
+        summary["realtime"] = health.to_summary()
+    write_outputs(out_dir, scenario_dict, recorder.record, summary)
     (out_dir / "processes.json").write_text(json.dumps(processes, indent=2, sort_keys=True) + "\n")
     if options.progress:
         print(format_table(summary))
         print(f"results in {out_dir}")
+    overload = health.message() if health is not None else None
+    if overload is not None:
+        print(f"uavsim run: warning: {overload}", file=sys.stderr)
     if faults or stop["requested"]:
         code = EXIT_FAULT
     elif options.fail_on_los and summary.get("los_count", 0) > 0:

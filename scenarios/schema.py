@@ -60,8 +60,9 @@ in every name)::
       {id, icao?, callsign?, start_m: [x, y], alt_m, heading_deg, speed_mps, goal_m: [x, y],
        method: one of resolution.method's names or null [null: resolution.method],
        on_arrival: land | loiter or null [null: the scenario's on_arrival],
-       depart_s: number >= 0, < duration_s (when it enters the air) [0]}
-      (a per-UAV method makes a mixed fleet)
+       depart_s: number >= 0, < duration_s (when it enters the air) [0],
+       clock_offset_s: number in [-5, 5] [0]}
+      (a per-UAV method makes a mixed fleet; clock_offset_s, a fault for tests: see below)
     intruders: (optional list of)
       {id, icao?, callsign?, start_m, alt_m, heading_deg, speed_mps,
        turn_rate_dps [0], waypoints_m [[]], speed_changes [[]] of {t_s, speed_mps}}
@@ -84,6 +85,14 @@ A UAV with ``depart_s`` > 0 enters the air at the first step with t >= ``depart_
 ``speed_mps``, as a UAV with the default 0 does at t = 0. Before that it is not
 on the air, the mirror of ``land``: it transmits nothing, hears nothing, has no
 truth and is out of the scoring.
+
+``clock_offset_s`` skews one UAV's companion clock: with ``clock: realtime`` its
+process runs this many simulated seconds ahead of the true (GNSS) time, behind if
+negative (wall seconds at ``time_scale`` 1; ``offset / time_scale`` wall seconds
+otherwise): it starts, ticks and stamps the frames it hears by its own clock, as a
+companion computer with a bad GNSS time would. Lockstep has no wall clock and ignores
+it. The results of a skewed run show it in ``processes.json``: the delivery latency of
+the frames a skewed sender puts on the air shifts by about minus its offset.
 
 The ``performance`` defaults (3 deg/s, i.e. a standard-rate turn, and 2 m/s^2)
 suit a fixed-wing UAV; a multirotor would have a much larger turn rate.
@@ -174,6 +183,8 @@ _POSITION_LIMIT_M = 1.0e6
 
 STRATEGIES = ("speed", "heading", "compound")
 CLOCKS = ("lockstep", "realtime")
+# A UAV's companion clock may be off GNSS time by at most this (s; UavSpec.clock_offset_s).
+CLOCK_OFFSET_MAX_S = 5.0
 COSTS = ("paper", "normalised")
 FILTERS = ("ukf-batched", "ukf", "ekf", "kf")
 METHODS: tuple[str, ...] = tuple(m.value for m in ResolutionMethod)
@@ -483,6 +494,13 @@ class UavSpec:
         ge=0.0,
         unit="s",
         doc="when it enters the air (< duration_s); not on the air before",
+    )
+    clock_offset_s: float = setting(
+        default=0.0,
+        ge=-CLOCK_OFFSET_MAX_S,
+        le=CLOCK_OFFSET_MAX_S,
+        unit="s",
+        doc="realtime: its companion clock is this far ahead of GNSS time (a fault)",
     )
 
     kind: ClassVar[str] = "uav"

@@ -29,7 +29,10 @@ machines (docs/ARCHITECTURE.md, "Lockstep over Zenoh"):
    sent (the recorder uses them), once per simulated second and on every tick
    once done, but nobody waits for them. A tick that starts more than one
    step late is counted (`late_ticks`); one more than LATE_SILENCE_S late
-   transmits nothing, as a radio cannot send in the past.
+   transmits nothing, as a radio cannot send in the past. "Wall time" is the
+   process's own clock: the system clock plus `NodeSettings.clock_offset_s`
+   (a companion computer whose GNSS time is off), so a skewed process ticks,
+   and stamps what it hears, early or late by its offset.
 4. End. After the last tick (duration reached, or every process reported
    done in the same tick) the participant's final record is published, then
    a final marker; SIGINT or SIGTERM end the loop the same way, cleanly.
@@ -127,6 +130,11 @@ class NodeSettings:
     # Deployment: also write truth and events to <log_dir>/<id>.jsonl, flushed every
     # second, so the UAV keeps its own record whoever listens.
     log_dir: str | None = None
+    # Real time: how far this process's own clock is ahead of true (GNSS) time, in
+    # simulated s (wall s at time_scale 1; negative: behind). A skewed companion
+    # computer: it reads the start epoch, ticks and stamps what it hears by its own
+    # clock. 0 in every run unless a scenario sets a UAV's clock_offset_s.
+    clock_offset_s: float = 0.0
 
 
 class Node:
@@ -153,11 +161,19 @@ class Node:
         # tick here that took it into the tracks.
         self._wall_t0 = 0.0
         self._delivery_s: list[float] = []
+        self._delivery_by_sender_s: dict[str, list[float]] = {}  # ICAO hex -> latencies
         self._update_s: list[float] = []
         self._pending_pub_wall: list[float] = []
         self._tile_subs: dict[str, Any] = {}  # real time: tile -> its ADS-B subscriber
         self._tiles: frozenset[str] | None = None  # the tiles those subscribers cover
         self._cpu_at_start_s = 0.0
+        self._clock_offset_wall_s = (
+            0.0 if settings.clock == "lockstep" else settings.clock_offset_s / settings.time_scale
+        )
+
+    def _wall(self) -> float:
+        """This process's own wall clock (UNIX s): the system's plus the clock offset."""
+        return time.time() + self._clock_offset_wall_s
 
     # ---------------------------------------------------------------- receive
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -170,7 +186,7 @@ class Node:
                     (
                         sample.payload.to_bytes(),
                         attachment.to_bytes() if attachment is not None else None,
-                        time.time(),
+                        self._wall(),
                     ),
                 )
             )
@@ -206,6 +222,7 @@ class Node:
                     t_put_s = math.ceil(meta.t_sent_s / step_s - 1e-6) * step_s
                     pub_wall = self._wall_t0 + t_put_s / self.settings.time_scale
                     self._delivery_s.append(wall_arrival - pub_wall)
+                    self._delivery_by_sender_s.setdefault(name, []).append(wall_arrival - pub_wall)
                     self._pending_pub_wall.append(pub_wall)
             elif kind is KeyKind.SYNC:
                 sync = Sync.decode(payload)
@@ -237,7 +254,7 @@ class Node:
         s = self.settings
         if s.clock == "lockstep":
             return None
-        since_s = max(time.time() - self._tick_wall_s, 0.0) * s.time_scale
+        since_s = max(self._wall() - self._tick_wall_s, 0.0) * s.time_scale
         return self._tick_t_s + min(since_s, s.step_s)
 
     def _peer_gone(self, peer: str) -> None:
@@ -363,7 +380,7 @@ class Node:
             self._pump(participant, min(0.05, max(next_hello - now, 0.001)))
 
         n_steps = math.floor(s.duration_s / s.step_s + 1e-9) + 1
-        wall_t0 = self._started.wall_t0 if self._started.wall_t0 is not None else time.time()
+        wall_t0 = self._started.wall_t0 if self._started.wall_t0 is not None else self._wall()
         self._wall_t0 = wall_t0
         self._cpu_at_start_s = time.process_time()
         lockstep = s.clock == "lockstep"
@@ -377,15 +394,15 @@ class Node:
             t_s = step * s.step_s
             if not lockstep:
                 self._wait_wall(participant, wall_t0 + t_s / s.time_scale)
-            self._tick_t_s, self._tick_wall_s = t_s, time.time()
+            self._tick_t_s, self._tick_wall_s = t_s, self._wall()
             self._pump(participant, 0.0)
             out = participant.tick(step, t_s)
             done = out.done
             if not lockstep:
-                tick_done = time.time()
+                tick_done = self._wall()
                 self._update_s.extend(tick_done - p for p in self._pending_pub_wall)
                 self._pending_pub_wall.clear()
-                late_s = time.time() - (wall_t0 + t_s / s.time_scale)
+                late_s = self._wall() - (wall_t0 + t_s / s.time_scale)
                 if late_s > s.step_s / s.time_scale:
                     self.late_ticks += 1
                 if late_s > LATE_SILENCE_S:
@@ -453,6 +470,12 @@ class Node:
             record["node"]["latency_ms"] = {
                 "delivery": _percentiles_ms(self._delivery_s),
                 "track_update": _percentiles_ms(self._update_s),
+                # per sender: a sender whose clock is off by d (wall s) shows here as
+                # delivered about d early (its ticks run early), whatever the bus does
+                "delivery_by_sender": {
+                    icao: _percentiles_ms(v)
+                    for icao, v in sorted(self._delivery_by_sender_s.items())
+                },
             }
         self._put(
             session, self.keys.event(s.proc_id), FinalRecord(step * s.step_s, record).encode()
@@ -482,14 +505,14 @@ class Node:
         """Real time: wait for the wall time of the next tick; frames heard meanwhile go
         into the participant's tracks as they come (`Participant.absorb`)."""
         while not self._stop_requested:
-            remaining = wall_t - time.time()
+            remaining = wall_t - self._wall()
             if remaining <= 0:
                 return
             if self._pump(participant, min(remaining, 0.05)) and self._pending_pub_wall:
                 now_s = self._now_s()
                 assert now_s is not None
                 participant.absorb(now_s)
-                absorbed = time.time()
+                absorbed = self._wall()
                 self._update_s.extend(absorbed - p for p in self._pending_pub_wall)
                 self._pending_pub_wall.clear()
 
