@@ -105,6 +105,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         hooks.close()
     # --- end --run-id / --feed ---
     view.finish(out_dir / "report.html")
+    # --- a full disk mid-run (exit 4), an overloaded real-time run (scenarios.runner) ---
+    if result.overload is not None:
+        print(f"uavsim run: warning: {result.overload}", file=sys.stderr)
+    if result.output_error is not None:
+        print(f"uavsim run: --out: {result.output_error}", file=sys.stderr)
     return result.exit_code
 
 
@@ -247,7 +252,8 @@ def build_parser() -> argparse.ArgumentParser:
             "trajectories.csv, events.jsonl, adsb.log, PNG plots and report.html (the page to "
             "watch the run: `uavsim report` rebuilds it) into the output folder. "
             "Exit codes: 0 completed, 1 LoS with --fail-on-los, 2 invalid input, 3 a process "
-            "died (results are still written)."
+            "died (results are still written), 4 the output folder filled up or failed during "
+            "the run (the run is stopped; what was written is kept)."
         ),
     )
     run.add_argument("scenario", help="a scenario YAML file, or the name of a library scenario")

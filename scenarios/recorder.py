@@ -4,7 +4,11 @@ Pure (no Zenoh): it is handed every sample of the run as key, payload and attach
 (the wire messages of ``broadcaster.bus.wire``), whether they came over Zenoh (the
 runner) or straight from the cores (``scenarios.inprocess``), so both give the same
 record and the same ``summary.json``. It journals what it hears as it comes (one JSON
-line a sample, flushed every second), so an interrupted run keeps its records.
+line a sample, flushed every second), so an interrupted run keeps its records. A write
+to the journal that fails (a full disk, an I/O error) stops the journaling and is kept
+in ``journal_error`` for the runner, which then stops the run; the record in memory
+goes on, and the journal on disk holds every line up to the failure (its last line
+may be cut short).
 """
 
 from __future__ import annotations
@@ -58,15 +62,24 @@ class Recorder:
         # id -> time of the first step on the air of a UAV that departs late
         self.departs_at_s = departures_s(scenario)
         self.bad_samples = 0
+        self.journal_error: OSError | None = None  # the first failed journal write
 
     def _journal(self, kind: str, data: Any) -> None:
-        if self.journal is None:
+        if self.journal is None or self.journal_error is not None:
             return
-        self.journal.write(json.dumps({"kind": kind, **data}, separators=(",", ":")) + "\n")
-        now = time.monotonic()
-        if now - self._last_flush >= 1.0:
-            self.journal.flush()
-            self._last_flush = now
+        try:
+            self.journal.write(json.dumps({"kind": kind, **data}, separators=(",", ":")) + "\n")
+            now = time.monotonic()
+            if now - self._last_flush >= 1.0:
+                self.journal.flush()
+                self._last_flush = now
+        except OSError as exc:
+            self._journal_failed(exc)
+
+    def _journal_failed(self, exc: OSError) -> None:
+        if self.journal_error is None:
+            self.journal_error = exc
+            log.info("runner: the journal cannot be written: %s", exc)  # the runner says it
 
     def handle(self, key: str, payload: bytes, attachment: bytes | None) -> None:
         try:
@@ -181,5 +194,8 @@ class Recorder:
                 self.los_pairs.add(pair)
 
     def flush(self) -> None:
-        if self.journal is not None:
-            self.journal.flush()
+        if self.journal is not None and self.journal_error is None:
+            try:
+                self.journal.flush()
+            except OSError as exc:
+                self._journal_failed(exc)

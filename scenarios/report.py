@@ -22,7 +22,8 @@ this module cheap for processes that only want :func:`format_table`.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+import os
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -443,7 +444,12 @@ def write_outputs(
     record: Record,
     summary: Mapping[str, Any],
 ) -> dict[str, Path]:
-    """Write every output of a run into ``out_dir`` (created); returns name -> path."""
+    """Write every output of a run into ``out_dir`` (created); returns name -> path.
+
+    Each file is written whole or not at all (to a hidden partial file, then renamed):
+    when the disk fills up or a write fails, the files written before stay, the one
+    being written is removed, and the ``OSError`` raised names its path.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {
@@ -459,15 +465,37 @@ def write_outputs(
             "report.html",
         )
     }
-    write_summary_json(paths["summary.json"], summary)
-    write_trajectories_csv(paths["trajectories.csv"], record.truth)
-    write_tracks_csv(paths["tracks.csv"], record.tracks)
-    write_events_jsonl(paths["events.jsonl"], record.events)
-    write_adsb_log(paths["adsb.log"], record.adsb_log)
+    _whole(paths["summary.json"], lambda p: write_summary_json(p, summary))
+    _whole(paths["trajectories.csv"], lambda p: write_trajectories_csv(p, record.truth))
+    _whole(paths["tracks.csv"], lambda p: write_tracks_csv(p, record.tracks))
+    _whole(paths["events.jsonl"], lambda p: write_events_jsonl(p, record.events))
+    _whole(paths["adsb.log"], lambda p: write_adsb_log(p, record.adsb_log))
     grid = truth_grid(record.truth)
-    plot_trajectories(paths["trajectories.png"], scenario_dict, record, summary, grid=grid)
-    plot_separation(paths["separation.png"], scenario_dict, record, summary, grid=grid)
+    _whole(
+        paths["trajectories.png"],
+        lambda p: plot_trajectories(p, scenario_dict, record, summary, grid=grid),
+    )
+    _whole(
+        paths["separation.png"],
+        lambda p: plot_separation(p, scenario_dict, record, summary, grid=grid),
+    )
     from scenarios.html_report import write_report_html
 
-    write_report_html(out, scenario_dict, record, summary, grid=grid)
+    try:
+        write_report_html(out, scenario_dict, record, summary, grid=grid)
+    except OSError as exc:
+        paths["report.html"].unlink(missing_ok=True)
+        raise OSError(exc.errno, exc.strerror, str(paths["report.html"])) from exc
     return paths
+
+
+def _whole(path: Path, write: Callable[[Path], object]) -> None:
+    """``write(partial)`` into a hidden file beside ``path``, then rename it to ``path``;
+    on an OSError remove the partial file and raise one that names ``path``."""
+    partial = path.with_name(f".{path.stem}.partial{path.suffix}")
+    try:
+        write(partial)
+        os.replace(partial, path)
+    except OSError as exc:
+        partial.unlink(missing_ok=True)
+        raise OSError(exc.errno, exc.strerror, str(path)) from exc

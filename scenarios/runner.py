@@ -59,6 +59,7 @@ EXIT_OK = 0
 EXIT_LOS = 1
 EXIT_INVALID = 2
 EXIT_FAULT = 3
+EXIT_OUTPUT = 4  # the output folder could not be written (a full disk): the run was stopped
 RUNNER_ID = "runner"
 # A process that stops answering (frozen by SIGSTOP, a hung machine) loses its
 # Zenoh links, and so its liveliness token, after this lease: the runner then
@@ -92,6 +93,28 @@ class RunResult:
     exit_code: int
     summary: dict[str, Any]
     out_dir: Path
+    # One line each, for the terminal: why the outputs could not be written (exit 4),
+    # and the overload verdict of a real-time run that fell behind.
+    output_error: str | None = None
+    overload: str | None = None
+
+
+def _output_error(
+    exc: OSError, default_path: Path, t_s: float | None, *, stopped: bool = False
+) -> str:
+    """One line: the path, the OS's error, and how far the run got."""
+    path = exc.filename or default_path
+    what = f"{path}: cannot write: {exc.strerror or exc}"
+    if exc.errno is not None:
+        what += f" (errno {exc.errno})"
+    if t_s is None:
+        return what + "; the run did not start"
+    if stopped:
+        return (
+            f"{what}; the run was stopped at t={t_s:.1f} s; what was written before is "
+            "kept (journal.jsonl up to there, its last line may be cut short)"
+        )
+    return f"{what}; the run reached t={t_s:.1f} s; the files written before it are kept whole"
 
 
 def _free_port() -> int:
@@ -165,16 +188,21 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     """Run one scenario to the end and write its outputs; see the module docstring."""
     scenario_dict = scenario_to_dict(scenario)
     out_dir = options.out_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "logs").mkdir(exist_ok=True)
-    scenario_json = out_dir / "scenario.json"
-    scenario_json.write_text(json.dumps(scenario_dict, indent=2, sort_keys=True) + "\n")
-
     run_id = options.run_id or f"{scenario.name}-{uuid.uuid4().hex[:8]}"
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "logs").mkdir(exist_ok=True)
+        scenario_json = out_dir / "scenario.json"
+        scenario_json.write_text(json.dumps(scenario_dict, indent=2, sort_keys=True) + "\n")
+        config_files = _write_process_configs(scenario, run_id, out_dir / "config")
+        journal = open(out_dir / "journal.jsonl", "w")  # noqa: SIM115
+    except OSError as exc:
+        message = _output_error(exc, out_dir, None)
+        return RunResult(EXIT_OUTPUT, {}, out_dir, output_error=message)
+
     keys = RunKeys(run_id)
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
     procs_ids = list(process_ids(scenario))
-    config_files = _write_process_configs(scenario, run_id, out_dir / "config")
     inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = (
         queue.SimpleQueue()
     )
@@ -216,7 +244,6 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     config = make_config(
         mode="router", listen=[endpoint], multicast_scouting=False, lease_s=LEASE_S
     )
-    journal = open(out_dir / "journal.jsonl", "w")  # noqa: SIM115
     recorder = Recorder(scenario_dict, keys, journal)
     try:
         with zenoh.open(config) as session:
@@ -255,7 +282,8 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
         for s, h in old.items():
             signal.signal(s, h)
         recorder.flush()
-        journal.close()
+        with contextlib.suppress(OSError):  # a full disk: recorder.journal_error has it
+            journal.close()
 
     # A process that exited with an error is a fault even if it said goodbye.
     for pid, p in procs.items():
@@ -281,21 +309,33 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     if scenario.clock == "realtime":
         health = realtime_health(processes, tuple(procs_ids))
         summary["realtime"] = health.to_summary()
-    write_outputs(out_dir, scenario_dict, recorder.record, summary)
-    (out_dir / "processes.json").write_text(json.dumps(processes, indent=2, sort_keys=True) + "\n")
+    output_error = None
+    if recorder.journal_error is not None:
+        output_error = _output_error(
+            recorder.journal_error, out_dir / "journal.jsonl", recorder.sim_time_s, stopped=True
+        )
+    try:
+        write_outputs(out_dir, scenario_dict, recorder.record, summary)
+        (out_dir / "processes.json").write_text(
+            json.dumps(processes, indent=2, sort_keys=True) + "\n"
+        )
+    except OSError as exc:
+        output_error = output_error or _output_error(
+            exc, out_dir / "processes.json", recorder.sim_time_s
+        )
     if options.progress:
         print(format_table(summary))
         print(f"results in {out_dir}")
     overload = health.message() if health is not None else None
-    if overload is not None:
-        print(f"uavsim run: warning: {overload}", file=sys.stderr)
-    if faults or stop["requested"]:
+    if output_error is not None:
+        code = EXIT_OUTPUT
+    elif faults or stop["requested"]:
         code = EXIT_FAULT
     elif options.fail_on_los and summary.get("los_count", 0) > 0:
         code = EXIT_LOS
     else:
         code = EXIT_OK
-    return RunResult(code, summary, out_dir)
+    return RunResult(code, summary, out_dir, output_error=output_error, overload=overload)
 
 
 def _last_t(recorder: Recorder, pid: str, scenario: Scenario) -> float:
@@ -423,6 +463,8 @@ def _record(
                     )
         if all(pid in recorder.final or pid in recorder.gone for pid in procs_ids):
             break
+        if recorder.journal_error is not None:
+            stop["requested"] = True  # the disk is full: stop cleanly, keep what is written
         if stop["requested"] and not stop_sent:
             session.put(keys.ctl, Ctl(CtlCommand.STOP).encode())
             stop_sent = True
