@@ -36,6 +36,7 @@ class ProcessTiming:
     ticks: int
     late_ticks: int
     frames_not_sent_late: int  # frames it stayed silent on, over 0.5 s behind
+    max_late_s: float = 0.0  # wall s: the furthest behind the clock any tick ran
 
     @property
     def late_fraction(self) -> float:
@@ -78,6 +79,7 @@ class RealtimeHealth:
                     "late_ticks": p.late_ticks,
                     "late_tick_fraction": round(p.late_fraction, 6),
                     "frames_not_sent_late": p.frames_not_sent_late,
+                    "max_late_s": p.max_late_s,
                 }
                 for p in sorted(self.processes, key=lambda p: p.proc_id)
             },
@@ -93,7 +95,8 @@ class RealtimeHealth:
         return (
             f"the machine was overloaded: {len(late)} of {len(self.processes)} processes "
             f"had more than {self.limit:.0%} of their ticks late (worst {worst.proc_id}: "
-            f"{worst.late_ticks} of {worst.ticks}, {worst.late_fraction:.1%}); "
+            f"{worst.late_ticks} of {worst.ticks}, {worst.late_fraction:.1%}, up to "
+            f"{worst.max_late_s:.1f} s behind); "
             "real-time figures of this run are those of a machine that fell behind"
         )
 
@@ -112,6 +115,7 @@ def realtime_health(
             int(node.get("ticks", 0)),
             int(node.get("late_ticks", 0)),
             int(node.get("frames_not_sent_late", 0)),
+            float(node.get("max_late_s", 0.0)),
         )
         for pid, node in sorted(nodes.items())
         if node

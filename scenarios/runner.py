@@ -63,8 +63,12 @@ EXIT_OUTPUT = 4  # the output folder could not be written (a full disk): the run
 RUNNER_ID = "runner"
 # A process that stops answering (frozen by SIGSTOP, a hung machine) loses its
 # Zenoh links, and so its liveliness token, after this lease: the runner then
-# reports it "frozen" (still a process) or "died" (gone).
-LEASE_S = 1.5
+# reports it "frozen" (still a process) or "died" (gone). Not shorter: a process
+# starved of CPU on an overloaded machine misses its keep-alives for a second or
+# two, and a link the router drops takes the samples put until the client has
+# reconnected with it (1.5 s lost several seconds of records of 20 agents on one
+# CPU: tests/integration/test_overload.py).
+LEASE_S = 5.0
 FROZEN_AFTER_S = 2.0  # after the lease: silent this long with its token gone
 
 

@@ -153,6 +153,7 @@ class Node:
         self._tick_t_s = 0.0
         self._tick_wall_s = math.inf  # wall time the latest tick started (real time)
         self.late_ticks = 0  # real time: ticks that started more than one step late
+        self.max_late_s = 0.0  # real time: the furthest behind the wall clock a tick ran
         self.frames_not_sent = 0
         self._log: Any = None
         self._log_flushed = 0.0
@@ -405,6 +406,7 @@ class Node:
                 late_s = self._wall() - (wall_t0 + t_s / s.time_scale)
                 if late_s > s.step_s / s.time_scale:
                     self.late_ticks += 1
+                self.max_late_s = max(self.max_late_s, late_s)
                 if late_s > LATE_SILENCE_S:
                     # A transmitter cannot send in the past: a process catching up
                     # (started late, or starved of CPU) computes its state but
@@ -460,6 +462,7 @@ class Node:
         record["node"] = {
             "ticks": step + 1,
             "late_ticks": self.late_ticks,
+            "max_late_s": round(self.max_late_s, 3),
             "frames_not_sent_late": self.frames_not_sent,
             "bad_samples": self.bad_samples,
             "cpu_s": time.process_time(),

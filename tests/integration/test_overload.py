@@ -1,0 +1,124 @@
+"""An overloaded machine: far more agents in real time than the CPU can carry.
+
+About 10 agents keep a 1x real-time clock on 2 cores (BENCHMARKS.md, real time at
+scale), so about 5 on one. This test runs 20 agents at 1x for 30 simulated seconds
+with the whole run (runner, router and every agent) pinned to ONE CPU: four times what
+that CPU carries, on any machine, however many cores it has. Real processes, real Zenoh.
+
+What must hold:
+- late ticks are reported per process (summary.json ``realtime.processes`` and
+  processes.json agree), and the run says it was overloaded (``realtime.overloaded``,
+  the rule stated, and a warning on the terminal);
+- no process is declared dead or frozen: they were all slow, none stopped (exit 0,
+  no faults, every final record in);
+- nothing recorded is lost: every UAV's truth at every one of its ticks is in
+  trajectories.csv, and every frame put on the air is in adsb.log (the frames an agent
+  computed while more than 0.5 s late and did not send, as a radio cannot send in the
+  past, are counted apart).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+N_UAVS = 20
+DURATION_S = 30.0
+STEP_S = 0.1
+
+
+def ring(n: int) -> dict:
+    """n UAVs on a 10 km circle, each flying at the opposite point at 30 m/s; every
+    agent hears every other (no surveillance range), as in bench_realtime."""
+    uavs = []
+    for i in range(n):
+        a = 2.0 * math.pi * i / n
+        x, y = 10_000.0 * math.sin(a), 10_000.0 * math.cos(a)
+        uavs.append(
+            {
+                "id": f"u{i:02d}",
+                "start_m": [round(x, 1), round(y, 1)],
+                "alt_m": 150,
+                "heading_deg": round((math.degrees(a) + 180.0) % 360.0, 3),
+                "speed_mps": 30,
+                "goal_m": [round(-x, 1), round(-y, 1)],
+            }
+        )
+    return {
+        "name": "overload",
+        "seed": 13,
+        "duration_s": DURATION_S,
+        "step_s": STEP_S,
+        "clock": "realtime",
+        "separation": {"horizontal_m": 1000, "vertical_m": 100},
+        "detection": {"lookahead_s": 120},
+        "resolution": {"dv_max_mps": 8, "dheading_max_deg": 45},
+        "uavs": uavs,
+    }
+
+
+@pytest.mark.slow
+def test_twenty_agents_on_one_cpu_are_reported_overloaded_and_nothing_is_lost(
+    tmp_path: Path,
+) -> None:
+    scenario = tmp_path / "overload.yaml"
+    scenario.write_text(yaml.safe_dump(ring(N_UAVS), sort_keys=False))
+    out = tmp_path / "out"
+    one_cpu = min(os.sched_getaffinity(0))
+    proc = subprocess.run(
+        [sys.executable, "-m", "scenarios.cli", "run", str(scenario), "--out", str(out), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=240,
+        cwd=REPO,
+        preexec_fn=lambda: os.sched_setaffinity(0, {one_cpu}),  # the children inherit it
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["faults"] == []  # slow is not dead: nobody was declared dead or frozen
+
+    # the verdict, with its rule, per process, and on the terminal
+    realtime = summary["realtime"]
+    assert realtime["overloaded"] is True
+    assert "1 %" in realtime["rule"]
+    assert realtime["late_tick_fraction_max"] > 0.01
+    assert realtime["late_processes"]
+    assert "warning: the machine was overloaded" in proc.stderr
+    assert realtime["without_record"] == []
+    processes = json.loads((out / "processes.json").read_text())
+    ids = [f"u{i:02d}" for i in range(N_UAVS)]
+    assert sorted(realtime["processes"]) == sorted(processes) == ids
+    n_ticks = round(DURATION_S / STEP_S) + 1
+    for pid in ids:
+        mine, node = realtime["processes"][pid], processes[pid]
+        assert mine["ticks"] == node["ticks"] == n_ticks, pid
+        assert mine["late_ticks"] == node["late_ticks"], pid
+        assert mine["max_late_s"] == node["max_late_s"], pid
+    late = [realtime["processes"][p] for p in realtime["late_processes"]]
+    assert all(p["late_tick_fraction"] > 0.01 for p in late)
+    # the worst process really fell behind by more than a tick, and said by how much
+    assert max(p["max_late_s"] for p in late) > STEP_S
+
+    # nothing recorded is lost: every UAV's truth at every tick
+    times: dict[str, set[int]] = defaultdict(set)
+    with (out / "trajectories.csv").open() as f:
+        for row in csv.DictReader(f):
+            times[row["id"]].add(round(float(row["t_s"]) / STEP_S))
+    assert sorted(times) == ids
+    for pid in ids:
+        assert times[pid] == set(range(n_ticks)), pid
+    # and every frame put on the air is in adsb.log
+    not_sent = sum(p["frames_not_sent_late"] for p in realtime["processes"].values())
+    logged = len((out / "adsb.log").read_text().splitlines())
+    assert logged == summary["adsb"]["sent"] - not_sent
+    assert logged > 0.5 * N_UAVS * DURATION_S * 4  # ~4 squitters a second each went out
