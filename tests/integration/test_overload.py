@@ -19,12 +19,15 @@ What must hold:
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
+import time
 from collections import defaultdict
 from pathlib import Path
 
@@ -122,3 +125,68 @@ def test_twenty_agents_on_one_cpu_are_reported_overloaded_and_nothing_is_lost(
     logged = len((out / "adsb.log").read_text().splitlines())
     assert logged == summary["adsb"]["sent"] - not_sent
     assert logged > 0.5 * N_UAVS * DURATION_S * 4  # ~4 squitters a second each went out
+
+
+def _pids_of(out: Path, proc_id: str) -> list[int]:
+    """Pids of the process of this run whose configuration is <out>/config/<proc_id>.json."""
+    wanted = str(out / "config" / f"{proc_id}.json").encode()
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if wanted in (entry / "cmdline").read_bytes().split(b"\0"):
+                    pids.append(int(entry.name))
+            except OSError:
+                continue
+    return pids
+
+
+def test_an_agent_stalled_for_three_seconds_is_not_declared_dead_and_loses_nothing(
+    tmp_path: Path,
+) -> None:
+    """A stall shorter than the link lease (a process starved, or stopped, for 3 s):
+    the process is not a fault, it catches up, and its record has every tick."""
+    out = tmp_path / "out"
+    runner = subprocess.Popen(
+        [
+            sys.executable, "-m", "scenarios.cli", "run", "head_on", "--out", str(out),
+            "--quiet", "--clock", "realtime", "--time-scale", "4", "--duration-s", "48",
+        ],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )  # fmt: skip
+    stopped: list[int] = []
+    try:
+        journal = out / "journal.jsonl"
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not stopped:
+            time.sleep(0.2)
+            if journal.exists() and '"t_s":12.' in journal.read_text():
+                stopped = _pids_of(out, "east")
+                for pid in stopped:
+                    os.kill(pid, signal.SIGSTOP)
+        assert stopped, "the run never got going"
+        time.sleep(3.0)
+        for pid in stopped:
+            os.kill(pid, signal.SIGCONT)
+        _, stderr = runner.communicate(timeout=120)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+        for pid in stopped:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGCONT)
+    assert runner.returncode == 0, stderr[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["faults"] == []
+    east = summary["realtime"]["processes"]["east"]
+    assert 2.5 < east["max_late_s"] < 5.0, east  # the stall, as long as it really was
+    assert summary["realtime"]["processes"]["west"]["max_late_s"] < 1.0
+    times: dict[str, set[int]] = defaultdict(set)
+    with (out / "trajectories.csv").open() as f:
+        for row in csv.DictReader(f):
+            times[row["id"]].add(round(float(row["t_s"]) / STEP_S))
+    n_ticks = round(48 / STEP_S) + 1
+    assert times["east"] == times["west"] == set(range(n_ticks))
