@@ -29,10 +29,7 @@ machines (docs/ARCHITECTURE.md, "Lockstep over Zenoh"):
    sent (the recorder uses them), once per simulated second and on every tick
    once done, but nobody waits for them. A tick that starts more than one
    step late is counted (`late_ticks`); one more than LATE_SILENCE_S late
-   transmits nothing, as a radio cannot send in the past. "Wall time" is the
-   process's own clock: the system clock plus `NodeSettings.clock_offset_s`
-   (a companion computer whose GNSS time is off), so a skewed process ticks,
-   and stamps what it hears, early or late by its offset.
+   transmits nothing, as a radio cannot send in the past.
 4. End. After the last tick (duration reached, or every process reported
    done in the same tick) the participant's final record is published, then
    a final marker; SIGINT or SIGTERM end the loop the same way, cleanly.
@@ -161,6 +158,12 @@ class Node:
         # put it on the air (as scheduled) to delivery here, and to the end of the
         # tick here that took it into the tracks.
         self._wall_t0 = 0.0
+        # Real time: "wall time" is this process's own clock, the system's plus
+        # NodeSettings.clock_offset_s (a companion computer whose GNSS time is off), so
+        # a skewed process ticks, and stamps what it hears, early or late by its offset.
+        self._clock_offset_wall_s = (
+            0.0 if settings.clock == "lockstep" else settings.clock_offset_s / settings.time_scale
+        )
         self._delivery_s: list[float] = []
         self._delivery_by_sender_s: dict[str, list[float]] = {}  # ICAO hex -> latencies
         self._update_s: list[float] = []
@@ -168,13 +171,6 @@ class Node:
         self._tile_subs: dict[str, Any] = {}  # real time: tile -> its ADS-B subscriber
         self._tiles: frozenset[str] | None = None  # the tiles those subscribers cover
         self._cpu_at_start_s = 0.0
-        self._clock_offset_wall_s = (
-            0.0 if settings.clock == "lockstep" else settings.clock_offset_s / settings.time_scale
-        )
-
-    def _wall(self) -> float:
-        """This process's own wall clock (UNIX s): the system's plus the clock offset."""
-        return time.time() + self._clock_offset_wall_s
 
     # ---------------------------------------------------------------- receive
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -518,6 +514,10 @@ class Node:
                 absorbed = self._wall()
                 self._update_s.extend(absorbed - p for p in self._pending_pub_wall)
                 self._pending_pub_wall.clear()
+
+    def _wall(self) -> float:
+        """This process's own wall clock (UNIX s): the system's plus the clock offset."""
+        return time.time() + self._clock_offset_wall_s
 
 
 TRAFFIC_ID = "traffic"
