@@ -425,6 +425,11 @@ def _record(
     # delay keep-alives. The verdict comes when the process has exited without
     # its final record ("died"), or stays silent with its token gone ("frozen").
     suspects: dict[str, tuple[float, int]] = {}
+    # In real time nobody waits for anybody, so a process found frozen that steps again
+    # was only stalled: its fault is rewritten as "stalled" with how long it was
+    # silent (pid -> index of its fault, its marker step at the verdict).
+    frozen: dict[str, tuple[int, int]] = {}
+    last_step: dict[str, tuple[int, float]] = {}  # pid -> (marker step, when it came)
 
     def gone(pid: str) -> None:
         if pid in procs and pid not in recorder.final and pid not in recorder.gone:
@@ -435,13 +440,34 @@ def _record(
         suspects.pop(pid, None)
         t_s = _last_t(recorder, pid, scenario)
         faults.append(Fault(t_s, pid, kind, detail))
+        if kind == "frozen" and scenario.clock == "realtime":
+            frozen[pid] = (len(faults) - 1, recorder.synced.get(pid, -1))
         session.put(keys.ctl, Ctl(CtlCommand.PEER_GONE, peer=pid).encode())
         log.warning("process %s %s at t=%.1f s", pid, kind, t_s)
 
-    last_activity = time.monotonic()
+    def resumed(pid: str) -> None:
+        index, _ = frozen.pop(pid)
+        silent_s = time.monotonic() - last_step.get(pid, (0, wall_start))[1]
+        was = faults[index]
+        faults[index] = Fault(
+            was.t_s,
+            pid,
+            "stalled",
+            f"no progress for {silent_s:.1f} s (its liveliness lost), then it went on",
+        )
+        recorder.gone.discard(pid)
+        log.warning("process %s went on after %.1f s without progress", pid, silent_s)
+
+    last_activity = wall_start = time.monotonic()
     while True:
         if _drain(recorder, inbox, 0.1, gone):
             last_activity = time.monotonic()
+        for pid in procs_ids:
+            step = recorder.synced.get(pid, -1)
+            if pid in frozen and (step > frozen[pid][1] or pid in recorder.final):
+                resumed(pid)
+            if step != last_step.get(pid, (-1, 0.0))[0]:
+                last_step[pid] = (step, time.monotonic())
         progress.update(recorder.sim_time_s, recorder.conflicts, len(recorder.los_pairs))
         if options.on_progress is not None:
             try:
