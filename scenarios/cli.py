@@ -252,8 +252,8 @@ def build_parser() -> argparse.ArgumentParser:
             "trajectories.csv, events.jsonl, adsb.log, PNG plots and report.html (the page to "
             "watch the run: `uavsim report` rebuilds it) into the output folder. "
             "Exit codes: 0 completed, 1 LoS with --fail-on-los, 2 invalid input, 3 a process "
-            "died (results are still written), 4 the output folder filled up or failed during "
-            "the run (the run is stopped; what was written is kept)."
+            "died, froze or stalled (results are still written), 4 the output folder filled "
+            "up or failed during the run (the run is stopped; what was written is kept)."
         ),
     )
     run.add_argument("scenario", help="a scenario YAML file, or the name of a library scenario")
