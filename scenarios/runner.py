@@ -11,7 +11,11 @@ hello), then only records what is published and watches liveliness.
 Everything recorded is kept in memory and also journaled, as received, to
 `journal.jsonl` in the output folder (flushed every second), so a run that is
 interrupted still leaves its records on disk. At the end the record is scored
-(scenarios.metrics) and written (scenarios.report).
+(scenarios.metrics) and written (scenarios.report). A journal that cannot be written
+(a full disk) stops the run at once, cleanly: exit 4, `RunResult.output_error` names
+the file and the error. In real time the summary says whether the machine kept up
+(scenarios.realtime_health), and a process found frozen that steps again is reported
+as "stalled" for as long as it was silent.
 """
 
 from __future__ import annotations
