@@ -11,7 +11,11 @@ hello), then only records what is published and watches liveliness.
 Everything recorded is kept in memory and also journaled, as received, to
 `journal.jsonl` in the output folder (flushed every second), so a run that is
 interrupted still leaves its records on disk. At the end the record is scored
-(scenarios.metrics) and written (scenarios.report).
+(scenarios.metrics) and written (scenarios.report). A journal that cannot be written
+(a full disk) stops the run at once, cleanly: exit 4, `RunResult.output_error` names
+the file and the error. In real time the summary says whether the machine kept up
+(scenarios.realtime_health), and a process found frozen that steps again is reported
+as "stalled" for as long as it was silent.
 """
 
 from __future__ import annotations
@@ -45,6 +49,7 @@ from broadcaster.bus.zenoh_io import make_config, zenoh_argv
 from broadcaster.config import dump_json
 from scenarios.assemble import agent_process, process_ids, traffic_process
 from scenarios.metrics import summarise
+from scenarios.realtime_health import realtime_health
 from scenarios.record import Fault
 from scenarios.recorder import Recorder
 from scenarios.report import format_table, write_outputs
@@ -58,11 +63,16 @@ EXIT_OK = 0
 EXIT_LOS = 1
 EXIT_INVALID = 2
 EXIT_FAULT = 3
+EXIT_OUTPUT = 4  # the output folder could not be written (a full disk): the run was stopped
 RUNNER_ID = "runner"
 # A process that stops answering (frozen by SIGSTOP, a hung machine) loses its
 # Zenoh links, and so its liveliness token, after this lease: the runner then
-# reports it "frozen" (still a process) or "died" (gone).
-LEASE_S = 1.5
+# reports it "frozen" (still a process) or "died" (gone). Not shorter: a process
+# starved of CPU on an overloaded machine misses its keep-alives for a second or
+# two, and a link the router drops takes the samples put until the client has
+# reconnected with it (1.5 s lost several seconds of records of 20 agents on one
+# CPU: tests/integration/test_overload.py).
+LEASE_S = 5.0
 FROZEN_AFTER_S = 2.0  # after the lease: silent this long with its token gone
 
 
@@ -91,6 +101,28 @@ class RunResult:
     exit_code: int
     summary: dict[str, Any]
     out_dir: Path
+    # One line each, for the terminal: why the outputs could not be written (exit 4),
+    # and the overload verdict of a real-time run that fell behind.
+    output_error: str | None = None
+    overload: str | None = None
+
+
+def _output_error(
+    exc: OSError, default_path: Path, t_s: float | None, *, stopped: bool = False
+) -> str:
+    """One line: the path, the OS's error, and how far the run got."""
+    path = exc.filename or default_path
+    what = f"{path}: cannot write: {exc.strerror or exc}"
+    if exc.errno is not None:
+        what += f" (errno {exc.errno})"
+    if t_s is None:
+        return what + "; the run did not start"
+    if stopped:
+        return (
+            f"{what}; the run was stopped at t={t_s:.1f} s; what was written before is "
+            "kept (journal.jsonl up to there, its last line may be cut short)"
+        )
+    return f"{what}; the run reached t={t_s:.1f} s; the files written before it are kept whole"
 
 
 def _free_port() -> int:
@@ -164,16 +196,21 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     """Run one scenario to the end and write its outputs; see the module docstring."""
     scenario_dict = scenario_to_dict(scenario)
     out_dir = options.out_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "logs").mkdir(exist_ok=True)
-    scenario_json = out_dir / "scenario.json"
-    scenario_json.write_text(json.dumps(scenario_dict, indent=2, sort_keys=True) + "\n")
-
     run_id = options.run_id or f"{scenario.name}-{uuid.uuid4().hex[:8]}"
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "logs").mkdir(exist_ok=True)
+        scenario_json = out_dir / "scenario.json"
+        scenario_json.write_text(json.dumps(scenario_dict, indent=2, sort_keys=True) + "\n")
+        config_files = _write_process_configs(scenario, run_id, out_dir / "config")
+        journal = open(out_dir / "journal.jsonl", "w")  # noqa: SIM115
+    except OSError as exc:
+        message = _output_error(exc, out_dir, None)
+        return RunResult(EXIT_OUTPUT, {}, out_dir, output_error=message)
+
     keys = RunKeys(run_id)
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
     procs_ids = list(process_ids(scenario))
-    config_files = _write_process_configs(scenario, run_id, out_dir / "config")
     inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = (
         queue.SimpleQueue()
     )
@@ -215,7 +252,6 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     config = make_config(
         mode="router", listen=[endpoint], multicast_scouting=False, lease_s=LEASE_S
     )
-    journal = open(out_dir / "journal.jsonl", "w")  # noqa: SIM115
     recorder = Recorder(scenario_dict, keys, journal)
     try:
         with zenoh.open(config) as session:
@@ -254,7 +290,8 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
         for s, h in old.items():
             signal.signal(s, h)
         recorder.flush()
-        journal.close()
+        with contextlib.suppress(OSError):  # a full disk: recorder.journal_error has it
+            journal.close()
 
     # A process that exited with an error is a fault even if it said goodbye.
     for pid, p in procs.items():
@@ -272,21 +309,41 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
         wall_time_s=wall_time_s,
         sim_time_s=recorder.sim_time_s,
     )
-    write_outputs(out_dir, scenario_dict, recorder.record, summary)
     # How each process ran on this machine (ticks, late ticks, CPU, memory, real-time
-    # latency): wall-clock facts, kept out of the deterministic summary.
+    # latency): wall-clock facts, kept out of the deterministic summary; in real time the
+    # summary says whether the machine kept up (scenarios.realtime_health).
     processes = {pid: recorder.final[pid].get("node", {}) for pid in sorted(recorder.final)}
-    (out_dir / "processes.json").write_text(json.dumps(processes, indent=2, sort_keys=True) + "\n")
+    health = None
+    if scenario.clock == "realtime":
+        health = realtime_health(processes, tuple(procs_ids))
+        summary["realtime"] = health.to_summary()
+    output_error = None
+    if recorder.journal_error is not None:
+        output_error = _output_error(
+            recorder.journal_error, out_dir / "journal.jsonl", recorder.sim_time_s, stopped=True
+        )
+    try:
+        write_outputs(out_dir, scenario_dict, recorder.record, summary)
+        (out_dir / "processes.json").write_text(
+            json.dumps(processes, indent=2, sort_keys=True) + "\n"
+        )
+    except OSError as exc:
+        output_error = output_error or _output_error(
+            exc, out_dir / "processes.json", recorder.sim_time_s
+        )
     if options.progress:
         print(format_table(summary))
         print(f"results in {out_dir}")
-    if faults or stop["requested"]:
+    overload = health.message() if health is not None else None
+    if output_error is not None:
+        code = EXIT_OUTPUT
+    elif faults or stop["requested"]:
         code = EXIT_FAULT
     elif options.fail_on_los and summary.get("los_count", 0) > 0:
         code = EXIT_LOS
     else:
         code = EXIT_OK
-    return RunResult(code, summary, out_dir)
+    return RunResult(code, summary, out_dir, output_error=output_error, overload=overload)
 
 
 def _last_t(recorder: Recorder, pid: str, scenario: Scenario) -> float:
@@ -372,6 +429,11 @@ def _record(
     # delay keep-alives. The verdict comes when the process has exited without
     # its final record ("died"), or stays silent with its token gone ("frozen").
     suspects: dict[str, tuple[float, int]] = {}
+    # In real time nobody waits for anybody, so a process found frozen that steps again
+    # was only stalled: its fault is rewritten as "stalled" with how long it was
+    # silent (pid -> index of its fault, its marker step at the verdict).
+    frozen: dict[str, tuple[int, int]] = {}
+    last_step: dict[str, tuple[int, float]] = {}  # pid -> (marker step, when it came)
 
     def gone(pid: str) -> None:
         if pid in procs and pid not in recorder.final and pid not in recorder.gone:
@@ -382,13 +444,34 @@ def _record(
         suspects.pop(pid, None)
         t_s = _last_t(recorder, pid, scenario)
         faults.append(Fault(t_s, pid, kind, detail))
+        if kind == "frozen" and scenario.clock == "realtime":
+            frozen[pid] = (len(faults) - 1, recorder.synced.get(pid, -1))
         session.put(keys.ctl, Ctl(CtlCommand.PEER_GONE, peer=pid).encode())
         log.warning("process %s %s at t=%.1f s", pid, kind, t_s)
 
-    last_activity = time.monotonic()
+    def resumed(pid: str) -> None:
+        index, _ = frozen.pop(pid)
+        silent_s = time.monotonic() - last_step.get(pid, (0, wall_start))[1]
+        was = faults[index]
+        faults[index] = Fault(
+            was.t_s,
+            pid,
+            "stalled",
+            f"no progress for {silent_s:.1f} s (its liveliness lost), then it went on",
+        )
+        recorder.gone.discard(pid)
+        log.warning("process %s went on after %.1f s without progress", pid, silent_s)
+
+    last_activity = wall_start = time.monotonic()
     while True:
         if _drain(recorder, inbox, 0.1, gone):
             last_activity = time.monotonic()
+        for pid in procs_ids:
+            step = recorder.synced.get(pid, -1)
+            if pid in frozen and (step > frozen[pid][1] or pid in recorder.final):
+                resumed(pid)
+            if step != last_step.get(pid, (-1, 0.0))[0]:
+                last_step[pid] = (step, time.monotonic())
         progress.update(recorder.sim_time_s, recorder.conflicts, len(recorder.los_pairs))
         if options.on_progress is not None:
             try:
@@ -414,6 +497,8 @@ def _record(
                     )
         if all(pid in recorder.final or pid in recorder.gone for pid in procs_ids):
             break
+        if recorder.journal_error is not None:
+            stop["requested"] = True  # the disk is full: stop cleanly, keep what is written
         if stop["requested"] and not stop_sent:
             session.put(keys.ctl, Ctl(CtlCommand.STOP).encode())
             stop_sent = True

@@ -164,6 +164,11 @@ class NodeSettings:
     # second, and the final record as its last line, so the UAV keeps its own record
     # whoever listens.
     log_dir: str | None = None
+    # Real time: how far this process's own clock is ahead of true (GNSS) time, in
+    # simulated s (wall s at time_scale 1; negative: behind). A skewed companion
+    # computer: it reads the start epoch, ticks and stamps what it hears by its own
+    # clock. 0 in every run unless a scenario sets a UAV's clock_offset_s.
+    clock_offset_s: float = 0.0
 
 
 class Node:
@@ -182,6 +187,7 @@ class Node:
         self._tick_t_s = 0.0
         self._tick_wall_s = math.inf  # wall time the latest tick started (real time)
         self.late_ticks = 0  # real time: ticks that started more than one step late
+        self.max_late_s = 0.0  # real time: the furthest behind the wall clock a tick ran
         self.frames_not_sent = 0
         self._log: Any = None
         self._log_flushed = 0.0
@@ -189,7 +195,14 @@ class Node:
         # put it on the air (as scheduled) to delivery here, and to the end of the
         # tick here that took it into the tracks.
         self._wall_t0 = 0.0
+        # Real time: "wall time" is this process's own clock, the system's plus
+        # NodeSettings.clock_offset_s (a companion computer whose GNSS time is off), so
+        # a skewed process ticks, and stamps what it hears, early or late by its offset.
+        self._clock_offset_wall_s = (
+            0.0 if settings.clock == "lockstep" else settings.clock_offset_s / settings.time_scale
+        )
         self._delivery_s: list[float] = []
+        self._delivery_by_sender_s: dict[str, list[float]] = {}  # ICAO hex -> latencies
         self._update_s: list[float] = []
         self._pending_pub_wall: list[float] = []
         self._tile_subs: dict[str, Any] = {}  # real time: tile -> its ADS-B subscriber
@@ -209,7 +222,7 @@ class Node:
                     (
                         sample.payload.to_bytes(),
                         attachment.to_bytes() if attachment is not None else None,
-                        time.time(),
+                        self._wall(),
                     ),
                 )
             )
@@ -247,6 +260,7 @@ class Node:
                     t_put_s = math.ceil(meta.t_sent_s / step_s - 1e-6) * step_s
                     pub_wall = self._wall_t0 + t_put_s / self.settings.time_scale
                     self._delivery_s.append(wall_arrival - pub_wall)
+                    self._delivery_by_sender_s.setdefault(name, []).append(wall_arrival - pub_wall)
                     self._pending_pub_wall.append(pub_wall)
             elif kind is KeyKind.SYNC:
                 sync = Sync.decode(payload)
@@ -278,7 +292,7 @@ class Node:
         s = self.settings
         if s.clock == "lockstep":
             return None
-        since_s = max(time.time() - self._tick_wall_s, 0.0) * s.time_scale
+        since_s = max(self._wall() - self._tick_wall_s, 0.0) * s.time_scale
         return self._tick_t_s + min(since_s, s.step_s)
 
     def _note_heard(self, icao: int, t_s: float) -> None:
@@ -418,7 +432,7 @@ class Node:
             self._pump(participant, min(0.05, max(next_hello - now, 0.001)))
 
         n_steps = math.floor(s.duration_s / s.step_s + 1e-9) + 1
-        wall_t0 = self._started.wall_t0 if self._started.wall_t0 is not None else time.time()
+        wall_t0 = self._started.wall_t0 if self._started.wall_t0 is not None else self._wall()
         self._wall_t0 = wall_t0
         self._cpu_at_start_s = time.process_time()
         lockstep = s.clock == "lockstep"
@@ -432,17 +446,18 @@ class Node:
             t_s = step * s.step_s
             if not lockstep:
                 self._wait_wall(participant, wall_t0 + t_s / s.time_scale)
-            self._tick_t_s, self._tick_wall_s = t_s, time.time()
+            self._tick_t_s, self._tick_wall_s = t_s, self._wall()
             self._pump(participant, 0.0)
             out = participant.tick(step, t_s)
             done = out.done
             if not lockstep:
-                tick_done = time.time()
+                tick_done = self._wall()
                 self._update_s.extend(tick_done - p for p in self._pending_pub_wall)
                 self._pending_pub_wall.clear()
-                late_s = time.time() - (wall_t0 + t_s / s.time_scale)
+                late_s = self._wall() - (wall_t0 + t_s / s.time_scale)
                 if late_s > s.step_s / s.time_scale:
                     self.late_ticks += 1
+                self.max_late_s = max(self.max_late_s, late_s)
                 if late_s > LATE_SILENCE_S:
                     # A transmitter cannot send in the past: a process catching up
                     # (started late, or starved of CPU) computes its state but
@@ -498,6 +513,7 @@ class Node:
         record["node"] = {
             "ticks": step + 1,
             "late_ticks": self.late_ticks,
+            "max_late_s": round(self.max_late_s, 3),
             "frames_not_sent_late": self.frames_not_sent,
             "bad_samples": self.bad_samples,
             "cpu_s": time.process_time(),
@@ -508,6 +524,12 @@ class Node:
             record["node"]["latency_ms"] = {
                 "delivery": _percentiles_ms(self._delivery_s),
                 "track_update": _percentiles_ms(self._update_s),
+                # per sender: a sender whose clock is off by d (wall s) shows here as
+                # delivered about d early (its ticks run early), whatever the bus does
+                "delivery_by_sender": {
+                    icao: _percentiles_ms(v)
+                    for icao, v in sorted(self._delivery_by_sender_s.items())
+                },
             }
             record["node"]["hearing_gaps"] = [gap.to_wire() for gap in self.gaps]
         if self._log is not None:
@@ -541,16 +563,20 @@ class Node:
         """Real time: wait for the wall time of the next tick; frames heard meanwhile go
         into the participant's tracks as they come (`Participant.absorb`)."""
         while not self._stop_requested:
-            remaining = wall_t - time.time()
+            remaining = wall_t - self._wall()
             if remaining <= 0:
                 return
             if self._pump(participant, min(remaining, 0.05)) and self._pending_pub_wall:
                 now_s = self._now_s()
                 assert now_s is not None
                 participant.absorb(now_s)
-                absorbed = time.time()
+                absorbed = self._wall()
                 self._update_s.extend(absorbed - p for p in self._pending_pub_wall)
                 self._pending_pub_wall.clear()
+
+    def _wall(self) -> float:
+        """This process's own wall clock (UNIX s): the system's plus the clock offset."""
+        return time.time() + self._clock_offset_wall_s
 
 
 TRAFFIC_ID = "traffic"
