@@ -96,6 +96,8 @@ FT_TO_M = 0.3048
 KT_TO_MPS = 1852.0 / 3600.0
 FPM_TO_MPS = FT_TO_M / 60.0
 
+_BYTES = (bytes, bytearray)  # a tuple: `bytes | bytearray` would be built anew per frame
+
 # Rejection reasons, each a counter key.
 REJECT_REASONS = (
     "length",
@@ -165,8 +167,7 @@ class IdentificationReport(NamedTuple):
 Report = PositionReport | VelocityReport | IdentificationReport
 
 
-@dataclass
-class _CprFrame:
+class _CprFrame(NamedTuple):
     t_s: float
     lat_cpr: int
     lon_cpr: int
@@ -292,7 +293,7 @@ class Receiver:
         return report
 
     def _receive(self, frame: bytes, t_s: float) -> tuple[Report | None, str]:
-        if not isinstance(frame, bytes | bytearray) or len(frame) != 14:
+        if not isinstance(frame, _BYTES) or len(frame) != 14:
             return None, "length"
         if frame[0] >> 3 != 17:
             return None, "df"
@@ -357,15 +358,13 @@ class Receiver:
         east_kt, north_kt = components
         vrate = msg["vertical_rate"]
         vz_mps = float(vrate) * FPM_TO_MPS if vrate is not None else 0.0
-        report = VelocityReport(icao, t_s, east_kt * KT_TO_MPS, north_kt * KT_TO_MPS, vz_mps)
-        rejected = self.plausibility.velocity(
-            icao, Velocity(t_s, report.vx_mps, report.vy_mps, report.vz_mps)
-        )
+        v = Velocity(t_s, east_kt * KT_TO_MPS, north_kt * KT_TO_MPS, vz_mps)
+        rejected = self.plausibility.velocity(icao, v)
         if rejected is not None:
             return None, rejected.value
         aircraft.last_t_s = t_s
         self.stats.decoded["velocity"] += 1
-        return report, ""
+        return VelocityReport(icao, t_s, v.vx_mps, v.vy_mps, v.vz_mps), ""
 
     def _position(
         self, icao: int, aircraft: _Aircraft, msg: dict[str, Any], t_s: float
