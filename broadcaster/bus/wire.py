@@ -11,7 +11,9 @@ message                 key                    bytes
 ======================  =====================  =====================================
 :class:`FrameMeta`      attachment of adsb     ``<dQq``: t_sent_s, seq, step (24 B),
                                                or ``<dQqddd``: and the sender's true
-                                               x_m, y_m, alt_m (48 B)
+                                               x_m, y_m, alt_m (48 B), or ``<dQqd``:
+                                               no position, a time_resolution_s
+                                               (32 B; ingested recordings)
 :class:`Sync`           ``air/sync/<id>``      ``<qB``: step index, done flag (9 B)
 :class:`Hello`          ``air/hello/<id>``     JSON list of the ids heard, sorted
 :class:`Ctl`            ``air/ctl``            JSON ``{"cmd": ..., ...}``
@@ -87,6 +89,15 @@ class FrameMeta:
     known, as for ingested and replayed frames). Like `t_sent_s` this is simulation
     metadata that a real receiver does not have: only the channel model reads it (the
     1090 MHz link budget, broadcaster.channel.rf1090), never an agent's decisions.
+    `time_resolution_s`: how coarse `t_sent_s` and the frame's timing are: 0 for
+    simulated senders (exact times); a recording's own resolution (1.0 for whole
+    seconds) for ingested frames. The receiving agent's plausibility checks widen
+    their time tolerances by it for the sender's address. A frame carries either a
+    sender position or a resolution, not both (an ingested frame has no true position).
+
+    Byte forms, told apart by length: 24 B (no position, resolution 0), 48 B (a
+    position, resolution 0), 32 B (no position, a resolution > 0); the first two are
+    unchanged from before the resolution existed.
     """
 
     t_sent_s: float
@@ -95,9 +106,20 @@ class FrameMeta:
     x_m: float = math.nan
     y_m: float = math.nan
     alt_m: float = math.nan
+    time_resolution_s: float = 0.0
 
     _FORMAT: ClassVar[struct.Struct] = struct.Struct("<dQq")
     _FORMAT_POS: ClassVar[struct.Struct] = struct.Struct("<dQqddd")
+    _FORMAT_RES: ClassVar[struct.Struct] = struct.Struct("<dQqd")
+
+    def __post_init__(self) -> None:
+        r = self.time_resolution_s
+        if not (math.isfinite(r) and r >= 0.0):
+            raise WireError(f"frame metadata: time_resolution_s: {r!r}, allowed: finite, >= 0")
+        if r and not math.isnan(self.x_m):
+            raise WireError(
+                "frame metadata: a sender position and a time_resolution_s, allowed: one of them"
+            )
 
     @property
     def pos_m(self) -> tuple[float, float, float] | None:
@@ -107,6 +129,8 @@ class FrameMeta:
         return (self.x_m, self.y_m, self.alt_m)
 
     def encode(self) -> bytes:
+        if self.time_resolution_s:
+            return self._FORMAT_RES.pack(self.t_sent_s, self.seq, self.step, self.time_resolution_s)
         if math.isnan(self.x_m):
             return self._FORMAT.pack(self.t_sent_s, self.seq, self.step)
         return self._FORMAT_POS.pack(
@@ -118,12 +142,15 @@ class FrameMeta:
         try:
             if isinstance(data, bytes | bytearray) and len(data) == cls._FORMAT_POS.size:
                 return cls(*cls._FORMAT_POS.unpack(data))
+            if isinstance(data, bytes | bytearray) and len(data) == cls._FORMAT_RES.size:
+                t_sent_s, seq, step, resolution_s = cls._FORMAT_RES.unpack(data)
+                return cls(t_sent_s, seq, step, time_resolution_s=resolution_s)
             t_sent_s, seq, step = cls._FORMAT.unpack(data)
         except (struct.error, TypeError):
             size = len(data) if isinstance(data, bytes | bytearray) else type(data).__name__
             raise WireError(
-                f"frame metadata: {size} bytes, allowed: {cls._FORMAT.size} or "
-                f"{cls._FORMAT_POS.size}"
+                f"frame metadata: {size} bytes, allowed: {cls._FORMAT.size}, "
+                f"{cls._FORMAT_RES.size} or {cls._FORMAT_POS.size}"
             ) from None
         return cls(t_sent_s, seq, step)
 

@@ -25,6 +25,8 @@ from broadcaster.bus.wire import (
 def test_every_message_round_trips() -> None:
     messages = [
         FrameMeta(12.5, 7, 125),
+        FrameMeta(12.5, 7, 125, 1.0, -2.0, 120.0),
+        FrameMeta(1458000000.0, 3, -1, time_resolution_s=1.0),
         Sync(41, True),
         Sync(-1, False),
         Hello(frozenset({"uav1", "runner"})),
@@ -42,6 +44,14 @@ def test_every_message_round_trips() -> None:
 def test_the_byte_forms_are_the_documented_ones() -> None:
     assert Sync(5, True).encode() == struct.pack("<qB", 5, 1)
     assert FrameMeta(1.0, 2, 3).encode() == struct.pack("<dQq", 1.0, 2, 3)
+    assert FrameMeta(1.0, 2, 3, 4.0, 5.0, 6.0).encode() == struct.pack(
+        "<dQqddd", 1.0, 2, 3, 4.0, 5.0, 6.0
+    )
+    # a resolution of 0 (every simulated sender) keeps the 24 B and 48 B forms
+    assert FrameMeta(1.0, 2, 3, time_resolution_s=0.0).encode() == struct.pack("<dQq", 1.0, 2, 3)
+    assert FrameMeta(1.0, 2, -1, time_resolution_s=1.0).encode() == struct.pack(
+        "<dQqd", 1.0, 2, -1, 1.0
+    )
     assert Hello(frozenset({"b", "a"})).encode() == b'["a", "b"]'
     assert json.loads(Ctl(CtlCommand.START, wall_t0=2.0).encode()) == {
         "cmd": "start",
@@ -86,6 +96,16 @@ def test_garbage_is_a_wire_error(cls: type, data: bytes) -> None:
     with pytest.raises(WireError) as err:
         cls.decode(data)
     assert isinstance(err.value, ValueError)
+
+
+def test_frame_metadata_of_a_bad_length_or_resolution_says_what_is_allowed() -> None:
+    with pytest.raises(WireError, match=r"frame metadata: 40 bytes, allowed: 24, 32 or 48"):
+        FrameMeta.decode(b"\x00" * 40)
+    bad = struct.pack("<dQqd", 1.0, 2, -1, -1.0)
+    with pytest.raises(WireError, match=r"time_resolution_s: -1.0, allowed: finite, >= 0"):
+        FrameMeta.decode(bad)
+    with pytest.raises(WireError, match="one of them"):
+        FrameMeta(1.0, 2, 3, 4.0, 5.0, 6.0, time_resolution_s=1.0)
 
 
 def test_keys_parse_back_with_the_tile() -> None:

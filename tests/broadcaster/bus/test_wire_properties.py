@@ -41,6 +41,13 @@ json_objects = st.dictionaries(st.text(max_size=6), json_values, max_size=5)
 messages = st.one_of(
     st.builds(FrameMeta, finite, st.integers(0, 2**64 - 1), int64),
     st.builds(FrameMeta, finite, st.integers(0, 2**64 - 1), int64, finite, finite, finite),
+    st.builds(
+        FrameMeta,
+        finite,
+        st.integers(0, 2**64 - 1),
+        int64,
+        time_resolution_s=st.floats(0.0, 3600.0),
+    ),
     st.builds(Sync, int64, st.booleans()),
     st.builds(Hello, st.frozensets(ids, max_size=6)),
     st.builds(Ctl, st.just(CtlCommand.START), st.none() | finite),
