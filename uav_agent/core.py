@@ -167,6 +167,7 @@ class _Heard(NamedTuple):
     seq: int
     step_sent: int
     frame: bytes
+    time_resolution_s: float = 0.0  # how coarse the sender's times are (FrameMeta)
 
 
 class AgentCore:
@@ -222,6 +223,8 @@ class AgentCore:
         t_heard_s: float | None = None,
         tile: str = WIDE,
         sender_pos_m: tuple[float, float, float] | None = None,
+        *,
+        time_resolution_s: float = 0.0,
     ) -> None:
         """A frame from the air (any order, any time); the channel model decides its fate.
 
@@ -237,6 +240,11 @@ class AgentCore:
         `sender_pos_m`: the sender's true position (FrameMeta), read by the 1090 MHz
         model only: with it, a frame's fate is decided at the start of a later tick
         (`_settle_rf`); a frame without it (ingest, replay) takes the `channel` alone.
+
+        `time_resolution_s`: how coarse the sender's times are (FrameMeta: 0 for a
+        simulated sender, e.g. 1.0 for an ingested recording in whole seconds); kept
+        with the frame and given to the receiver, whose plausibility checks of that
+        address widen their time tolerances by it.
         """
         if not self.on_air and (self.departed or step_sent < self.departure_step):
             return  # landed, or sent before it enters the air: the receiver is off
@@ -253,7 +261,9 @@ class AgentCore:
         if t_heard_s is not None:
             arrival = max(arrival, t_heard_s)
         self.delivered += 1
-        heapq.heappush(self._inbox, _Heard(arrival, sender_icao, seq, step_sent, frame))
+        heapq.heappush(
+            self._inbox, _Heard(arrival, sender_icao, seq, step_sent, frame, time_resolution_s)
+        )
 
     def absorb(self, t_s: float) -> None:
         """Real time, between ticks: the frames heard by `t_s` into the tracks now.
@@ -451,7 +461,7 @@ class AgentCore:
             if heard.step_sent >= self.step_index:
                 held.append(heard)  # sent in this very step by a faster peer: next step
                 continue
-            report = self.receiver.receive(heard.frame, heard.arrival_s)
+            report = self.receiver.receive(heard.frame, heard.arrival_s, heard.time_resolution_s)
             if isinstance(report, PositionReport):
                 self.tracker.update_position(
                     report.icao, report.t_s, (report.x_m, report.y_m, report.alt_m)

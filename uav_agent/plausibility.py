@@ -74,7 +74,11 @@ velocity in whole knots (0.5 m/s per axis), navigation noise up to ~30 m
 1-sigma per axis (tracking_5_1 uses 25 m), and arrival-time stamping.
 Real recordings stamp frames more coarsely (often to the whole second):
 time_resolution_s widens the time-based tolerances by that much (see
-PlausibilityConfig); at 0, the default, the checks are exactly as above.
+PlausibilityConfig); at 0, the default, the checks are exactly as above. A
+source may declare its own resolution per address (`TrafficPlausibility.
+declare_time_resolution`, from the frame's FrameMeta: an ingested recording):
+that address is then judged with the larger of the two, every other address
+with the global config.
 """
 
 from __future__ import annotations
@@ -82,7 +86,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from typing import Final, NamedTuple
 
@@ -557,6 +561,10 @@ class TrafficPlausibility:
     def __init__(self, config: PlausibilityConfig | None = None) -> None:
         self.config = config if config is not None else PlausibilityConfig()
         self._states: dict[int, _State] = {}
+        # Addresses whose source declared a coarser time resolution than the global
+        # config's: their own config (one object per resolution, shared).
+        self._configs: dict[int, PlausibilityConfig] = {}
+        self._by_resolution: dict[float, PlausibilityConfig] = {}
         self._suspicions: dict[int, _Suspicion] = {}
         self._own: OwnShip | None = None
         self._warmup_end_s = math.inf
@@ -574,9 +582,30 @@ class TrafficPlausibility:
         if icao not in self._states:
             self._states[icao] = _State(first_heard_s=t_s)
 
+    def declare_time_resolution(self, icao: int, time_resolution_s: float) -> None:
+        """The source of this address stamps its times to `time_resolution_s`:
+        every check of the address uses the global config with time_resolution_s
+        max(global, declared). Declared with each frame (it lasts until `forget`);
+        a declaration at or below the global resolution changes nothing."""
+        if time_resolution_s <= self.config.time_resolution_s:
+            return
+        config = self._by_resolution.get(time_resolution_s)
+        if config is None:
+            if len(self._by_resolution) >= 64:  # a source cannot grow it frame by frame
+                self._by_resolution.clear()
+            config = replace(self.config, time_resolution_s=time_resolution_s)
+            self._by_resolution[time_resolution_s] = config
+        self._configs[icao] = config
+
+    def config_of(self, icao: int) -> PlausibilityConfig:
+        """The config the checks of this address use (see `declare_time_resolution`)."""
+        return self._configs.get(icao, self.config)
+
     def forget(self, icao: int) -> None:
-        """Drop the address's streams (its track is gone); its suspicion stays."""
+        """Drop the address's streams (its track is gone) and its declared resolution;
+        its suspicion stays."""
         self._states.pop(icao, None)
+        self._configs.pop(icao, None)
 
     def prune(self, before_s: float, max_suspicions: int) -> None:
         """Drop suspicions that ended before `before_s`, then the soonest-ending
@@ -608,7 +637,8 @@ class TrafficPlausibility:
         st = self._states.get(icao)
         if st is None:
             st = self._states[icao] = _State(first_heard_s=fix.t_s)
-        if not self.config.enabled:
+        c = self._configs.get(icao, self.config)
+        if not c.enabled:
             if st.primary is None:
                 st.primary = _Stream.start(fix, self._history_len)
             else:
@@ -618,12 +648,11 @@ class TrafficPlausibility:
         active = suspicion is not None and fix.t_s < suspicion.until_s
         primary = st.primary
         if primary is None:
-            return self._acquire(icao, st, fix, suspicion, active)
+            return self._acquire(icao, st, fix, suspicion, active, c)
 
-        c = self.config
         last = primary.last
         violation = fix_step_violation(last, fix, c) or self._dead_reckoning(
-            st, primary, fix, sustained=active
+            st, primary, fix, c, sustained=active
         )
         stale = fix.t_s - last.t_s > c.stale_s
         if not violation and not (stale and active):
@@ -633,7 +662,7 @@ class TrafficPlausibility:
         if is_replay(primary.near(fix, c.replay_tolerance_m), fix, c):
             self._mark(icao, fix.t_s)
             return RejectReason.REPLAYED
-        joined, candidate_violation = self._feed_candidate(st, fix)
+        joined, candidate_violation = self._feed_candidate(st, fix, c)
         candidate = st.candidate
         assert candidate is not None
         if primary.count == 1 and candidate.count >= 2 and last.t_s < candidate.start_t_s:
@@ -654,10 +683,15 @@ class TrafficPlausibility:
         return reason
 
     def _acquire(
-        self, icao: int, st: _State, fix: Fix, suspicion: _Suspicion | None, active: bool
+        self,
+        icao: int,
+        st: _State,
+        fix: Fix,
+        suspicion: _Suspicion | None,
+        active: bool,
+        c: PlausibilityConfig,
     ) -> RejectReason | None:
-        """A fix of an address without a primary stream."""
-        c = self.config
+        """A fix of an address without a primary stream (`c`: the address's config)."""
         own = self._own
         if (
             own is not None
@@ -665,7 +699,7 @@ class TrafficPlausibility:
             and (st.first_heard_s >= self._warmup_end_s or suspicion is not None)
             and inside_zone(own, fix)
         ):
-            self._feed_candidate(st, fix)
+            self._feed_candidate(st, fix, c)
             self._mark(icao, fix.t_s, ghost=True)
             return RejectReason.GHOST
         if suspicion is None:
@@ -673,12 +707,12 @@ class TrafficPlausibility:
             if hint is not None and fix.t_s - hint.t_s <= c.hint_age_s:
                 limit = velocity_limit_violation(hint, c)
                 if limit:  # the track would start at an impossible velocity
-                    self._feed_candidate(st, fix)
+                    self._feed_candidate(st, fix, c)
                     self._mark(icao, fix.t_s)
                     return limit
             st.primary = _Stream.start(fix, self._history_len)
             return None
-        _, violation = self._feed_candidate(st, fix)
+        _, violation = self._feed_candidate(st, fix, c)
         if violation:
             self._mark(icao, fix.t_s)
             active = True
@@ -700,7 +734,9 @@ class TrafficPlausibility:
         self._suspicions.pop(icao, None)
         return None
 
-    def _feed_candidate(self, st: _State, fix: Fix) -> tuple[bool, RejectReason | None]:
+    def _feed_candidate(
+        self, st: _State, fix: Fix, c: PlausibilityConfig
+    ) -> tuple[bool, RejectReason | None]:
         """Add `fix` to the candidate stream if it fits, else restart the candidate.
 
         Returns (joined, violation): whether it extended the candidate, and the
@@ -708,8 +744,8 @@ class TrafficPlausibility:
         address then has no consistent stream at all).
         """
         cand = st.candidate
-        if cand is not None and fix.t_s - cand.last.t_s <= self.config.stale_s:
-            violation = fix_step_violation(cand.last, fix, self.config)
+        if cand is not None and fix.t_s - cand.last.t_s <= c.stale_s:
+            violation = fix_step_violation(cand.last, fix, c)
             if not violation:
                 cand.add(fix)
                 return True, None
@@ -719,7 +755,7 @@ class TrafficPlausibility:
         return False, None
 
     def _dead_reckoning(
-        self, st: _State, primary: _Stream, fix: Fix, *, sustained: bool
+        self, st: _State, primary: _Stream, fix: Fix, c: PlausibilityConfig, *, sustained: bool
     ) -> RejectReason | None:
         """POSITION_JUMP if `fix` is off the path of its own velocity reports, else None.
 
@@ -728,8 +764,7 @@ class TrafficPlausibility:
         """
         if not st.velocities:
             return None
-        c = self.config
-        scatter_m = self._scatter(primary)
+        scatter_m = self._scatter(primary, c)
         if scatter_m is None:
             tol_m = c.position_tolerance_m
         else:
@@ -752,14 +787,13 @@ class TrafficPlausibility:
                 return RejectReason.POSITION_JUMP
         return None
 
-    def _scatter(self, primary: _Stream) -> float | None:
+    def _scatter(self, primary: _Stream, c: PlausibilityConfig) -> float | None:
         """The position scatter of the primary's fixes, from a window that ends
         noise_lag_s before its newest fix (cached per fix): a drift that slipped
         through the tolerance must not widen the tolerance it is judged by."""
         count, scatter = primary.noise
         if count == primary.count or (scatter is not None and primary.count - count < 4):
             return scatter  # a slow estimate: refreshed every fourth fix
-        c = self.config
         end_s = primary.last.t_s - c.noise_lag_s
         window = [f for f in primary.recent(end_s - c.anchor_window_s) if f.t_s <= end_s]
         scatter = None
@@ -771,12 +805,11 @@ class TrafficPlausibility:
         primary.noise = (primary.count, scatter)
         return scatter
 
-    def _fit(self, primary: _Stream) -> FittedVelocity | None:
+    def _fit(self, primary: _Stream, c: PlausibilityConfig) -> FittedVelocity | None:
         """The straight-line fit to the primary's last anchor_window_s (cached per fix)."""
         count, fit = primary.fit
         if count == primary.count:
             return fit
-        c = self.config
         window = primary.recent(primary.last.t_s - c.anchor_window_s)
         fit = None
         if len(window) >= c.anchor_min_fixes and (
@@ -787,7 +820,7 @@ class TrafficPlausibility:
         return fit
 
     def _mark(self, icao: int, t_s: float, *, ghost: bool = False) -> None:
-        until = t_s + self.config.hold_down_s
+        until = t_s + self._configs.get(icao, self.config).hold_down_s
         s = self._suspicions.get(icao)
         if s is None:
             self._suspicions[icao] = _Suspicion(until, ghost)
@@ -800,10 +833,10 @@ class TrafficPlausibility:
         st = self._states.get(icao)
         if st is None:
             st = self._states[icao] = _State(first_heard_s=v.t_s)
-        if not self.config.enabled:
+        c = self._configs.get(icao, self.config)
+        if not c.enabled:
             st.velocities.append(v)
             return None
-        c = self.config
         suspicion = self._suspicions.get(icao)
         active = suspicion is not None and v.t_s < suspicion.until_s
         primary = st.primary
@@ -824,11 +857,11 @@ class TrafficPlausibility:
         change: RejectReason | None = None
         if prev is not None and (active or v.t_s - prev.t_s <= c.velocity_memory_s):
             change = velocity_change_violation(prev, v, c, sustained=active)
-        fit = self._fit(primary) if v.t_s - primary.last.t_s <= c.anchor_max_age_s else None
+        fit = self._fit(primary, c) if v.t_s - primary.last.t_s <= c.anchor_max_age_s else None
         offset_mps: tuple[float, float] = (0.0, 0.0)
         since_s: float | None = None
         if fit is not None:
-            known = self._known_change(st, primary, fit, v.t_s)
+            known = self._known_change(st, primary, fit, v.t_s, c)
             if known is not None:
                 offset_mps, since_s = known
         if fit is not None and velocity_mismatch(fit, v, c, offset_mps=offset_mps, since_s=since_s):
@@ -851,11 +884,10 @@ class TrafficPlausibility:
         return None
 
     def _known_change(
-        self, st: _State, primary: _Stream, fit: FittedVelocity, t_s: float
+        self, st: _State, primary: _Stream, fit: FittedVelocity, t_s: float, c: PlausibilityConfig
     ) -> tuple[tuple[float, float], float] | None:
         """How the accepted velocity reports say the velocity changed since the
         fit's window (see `velocity_mismatch`), and the time left unaccounted."""
-        c = self.config
         start_s, end_s = primary.last.t_s - c.anchor_window_s, primary.last.t_s
         n = 0
         sx = sy = st_s = 0.0

@@ -45,7 +45,15 @@ class AgentParticipant:
         self, sender_icao: int, frame: bytes, meta: FrameMeta, t_heard_s: float | None, tile: str
     ) -> None:
         self.core.hear(
-            frame, sender_icao, meta.seq, meta.t_sent_s, meta.step, t_heard_s, tile, meta.pos_m
+            frame,
+            sender_icao,
+            meta.seq,
+            meta.t_sent_s,
+            meta.step,
+            t_heard_s,
+            tile,
+            meta.pos_m,
+            time_resolution_s=meta.time_resolution_s,
         )
 
     def listening_tiles(self) -> frozenset[str] | None:

@@ -276,11 +276,16 @@ class Receiver:
         self._aircraft.pop(icao, None)
         self.plausibility.forget(icao)
 
-    def receive(self, frame: bytes, t_s: float) -> Report | None:
-        """Decode one frame heard at simulated time t_s; None if it gives no report."""
+    def receive(self, frame: bytes, t_s: float, time_resolution_s: float = 0.0) -> Report | None:
+        """Decode one frame heard at simulated time t_s; None if it gives no report.
+
+        `time_resolution_s`: how coarse its source's times are, as it declared
+        (FrameMeta; 0: exact). Above the plausibility config's own, the checks of
+        the frame's address use it (`TrafficPlausibility.declare_time_resolution`).
+        """
         self.stats.received += 1
         try:
-            report, reason = self._receive(frame, t_s)
+            report, reason = self._receive(frame, t_s, time_resolution_s)
         except Exception:  # a bad frame must never stop the agent
             log.debug("decoder raised on %r", frame, exc_info=True)
             report, reason = None, "decode_error"
@@ -292,7 +297,9 @@ class Receiver:
                 log.debug("rejected %s: %s", bytes(frame).hex().upper(), reason)
         return report
 
-    def _receive(self, frame: bytes, t_s: float) -> tuple[Report | None, str]:
+    def _receive(
+        self, frame: bytes, t_s: float, time_resolution_s: float
+    ) -> tuple[Report | None, str]:
         if not isinstance(frame, _BYTES) or len(frame) != 14:
             return None, "length"
         if frame[0] >> 3 != 17:
@@ -314,6 +321,8 @@ class Receiver:
             return None, "out_of_order"
         aircraft.heard_t_s = t_s
         self.plausibility.heard(icao, t_s)
+        if time_resolution_s:
+            self.plausibility.declare_time_resolution(icao, time_resolution_s)
         payload = int.from_bytes(frame[4:11], "big")
         typecode = payload >> 51
         if 1 <= typecode <= 4:

@@ -95,6 +95,65 @@ def test_a_spoofer_on_the_real_aircraft_address_is_still_refused(airliner: Recor
 # ----------------------------------------------------------------------------- other kinds
 
 
+def _core_hearing(airliner: Recording, time_resolution_s: float) -> Receiver:
+    """A UAV's AgentCore (defaults: the global plausibility config, exact times) that
+    hears the airliner's frames as an ingest publishes them (FrameMeta(t, seq, -1) with
+    the declared resolution), stepping at 1 s; its receiver, after the whole flight."""
+    from broadcaster.channel import ChannelModel
+    from uav_agent.core import AgentConfig, AgentCore
+    from uav_agent.guidance import GuidanceConfig
+    from uav_agent.kinematics import Limits
+
+    core = AgentCore(
+        AgentConfig(
+            id="uav1",
+            icao=0x111111,
+            callsign="UAV1",
+            start_m=(0.0, 0.0),
+            alt_m=120.0,
+            heading_rad=0.0,
+            speed_mps=20.0,
+            goal_m=(0.0, 50_000.0),  # not reached within the 730 s of the recording
+            origin=GeoOrigin(52.0, 4.0),
+            step_s=1.0,
+            guidance=GuidanceConfig(radius_m=500.0, vertical_m=100.0),
+            limits=Limits(speed_min_mps=15.0, speed_max_mps=25.0),
+            channel=ChannelModel(seed=1),
+        )
+    )
+    assert core.receiver.plausibility.config.time_resolution_s == 0.0
+    frames = _frames_at(airliner)
+    k = 0
+    for step in range(math.ceil(frames[-1][0]) + 2):
+        t_s = float(step)
+        while k < len(frames) and frames[k][0] < t_s:
+            t_file, frame = frames[k]
+            core.hear(frame, ICAO, k, t_file, -1, time_resolution_s=time_resolution_s)
+            k += 1
+        core.step(t_s)
+    assert k == len(frames)
+    return core.receiver
+
+
+def test_an_agent_hearing_a_declared_1s_recording_accepts_the_real_flight(
+    airliner: Recording,
+) -> None:
+    # The resolution travels with the frames (FrameMeta.time_resolution_s), not with the
+    # agent's config: the agent's global checks stay exact for every other address.
+    kinds = check_recording(airliner).aircraft[ICAO].kinds
+    rx = _core_hearing(airliner, time_resolution_s=1.0)
+    assert rx.plausibility.config_of(ICAO).time_resolution_s == 1.0
+    assert rx.plausibility.config_of(0x222222).time_resolution_s == 0.0
+    assert rx.stats.decoded["position"] / kinds["position"] >= 0.99
+    assert rx.stats.decoded["velocity"] / kinds["velocity"] >= 0.99
+    assert rx.stats.rejected["duplicate_address"] == 0
+
+    # the same frames declared exact (0) are judged as before: a spoofed-looking flight
+    exact = _core_hearing(airliner, time_resolution_s=0.0)
+    assert exact.stats.rejected["duplicate_address"] > 0
+    assert exact.stats.decoded["position"] / kinds["position"] < 0.9
+
+
 def _readdress(frame: bytes, icao: int = ICAO) -> bytes:
     """The same DF17 ME field from another address, with its parity recomputed."""
     head = frame[:1] + icao.to_bytes(3, "big") + frame[4:11]
