@@ -46,8 +46,14 @@ Simulated time (``FrameMeta.t_sent_s``):
   (a file of them goes out at once).
 
 ``FrameMeta.seq`` counts per address from 0; ``step`` is -1 (not a lockstep
-sender). The lockstep processes do not wait for the ingest, so a lockstep run
-may step past frames before they arrive: run the scenario with
+sender). ``FrameMeta.time_resolution_s`` is how coarse the frame's time is:
+``--time-resolution-s`` if given, else a timed file's own resolution (1 s for a
+CSV in whole seconds, the 12 MHz counter for Beast and AVR ``@``/``<``), and 0
+for frames stamped with the run's clock (live sources, untimed lines). The
+agents' plausibility checks widen their time tolerances by it for the frame's
+address, so a real aircraft recorded at 1 s is not taken for a spoofer. The
+lockstep processes do not wait for the ingest, so a lockstep run may step past
+frames before they arrive: run the scenario with
 ``--clock realtime`` when it has ingested traffic.
 
 Exit codes: 0 done (end of file, the run ended, or Ctrl-C); 1 the run never
@@ -140,8 +146,9 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
     parser.add_argument(
         "--time-resolution-s",
         metavar="S",
-        help="with --check: how coarse the recording's times are (default: the source's "
-        "own, e.g. 1 for a CSV in whole seconds, 1/12 MHz for Beast)",
+        help="how coarse the recording's times are, for --check and for the agents' checks "
+        "of the published frames (default: the source's own, e.g. 1 for a CSV in whole "
+        "seconds, 1/12 MHz for Beast; 0 for frames stamped with the run's clock)",
     )
     parser.add_argument(
         "--icao",
@@ -225,14 +232,14 @@ class _Options:
     late_s: float
     wait_s: float
     idle_exit_s: float
+    time_resolution_s: float | None  # None: the recording's own
 
 
 def _options(args: argparse.Namespace) -> _Options:
     if args.run is None:
         raise IngestInputError("--run: required (the run id to publish into), unless --check")
-    for option in ("json", "time_resolution_s"):
-        if getattr(args, option):
-            raise IngestInputError(f"--{option.replace('_', '-')}: only with --check")
+    if args.json:
+        raise IngestInputError("--json: only with --check")
     validate_name("--run", args.run)
     target: Path | tuple[str, int]
     if args.file is not None:
@@ -257,6 +264,11 @@ def _options(args: argparse.Namespace) -> _Options:
         late_s=_number("--late-s", args.late_s, low=0.0),
         wait_s=_number("--wait-s", args.wait_s, low=0.0),
         idle_exit_s=_number("--idle-exit-s", args.idle_exit_s, low=0.0, strict=True),
+        time_resolution_s=(
+            None
+            if args.time_resolution_s is None
+            else _number("--time-resolution-s", args.time_resolution_s, low=0.0)
+        ),
     )
 
 
@@ -304,16 +316,25 @@ def run_from_args(args: argparse.Namespace) -> int:
         config = config_from_args(args)
     except ValueError as exc:
         return _fail(exc)
-    resolution_s = recording.time_resolution_s if recording is not None else None
-    if resolution_s is not None and resolution_s >= 0.05:
-        # The agents' plausibility checks assume exact times (time_resolution_s 0).
+    resolution_s = _declared_resolution_s(opts, recording)
+    if resolution_s >= 0.05:
         print(
-            f"{PREFIX}: warning: {opts.target}: times to {resolution_s:g} s; the agents' "
-            "checks assume exact times and may refuse these frames as spoofed "
-            "(see `uavsim ingest --file FILE --check --time-resolution-s 0`)",
+            f"{PREFIX}: {opts.target}: times to {resolution_s:g} s; the frames declare it "
+            "(FrameMeta.time_resolution_s) and the agents widen their plausibility checks "
+            "of these addresses by it",
             file=sys.stderr,
         )
     return _Ingest(opts, config).run(recording)
+
+
+def _declared_resolution_s(opts: _Options, recording: Recording | None) -> float:
+    """The time resolution the frames with a time of their own declare (a file's
+    times); frames stamped with the run's clock declare 0 unless overridden."""
+    if opts.time_resolution_s is not None:
+        return opts.time_resolution_s
+    if recording is None:
+        return 0.0
+    return recording.time_resolution_s or 0.0
 
 
 class _Ingest:
@@ -327,6 +348,7 @@ class _Ingest:
         self._seq: Counter[int] = Counter()
         self._alive: set[str] = set()
         self._seen_alive = False
+        self._resolution_s = 0.0  # of the frames with a time of their own (set by run)
 
     def run(self, recording: Recording | None) -> int:
         import zenoh
@@ -338,6 +360,7 @@ class _Ingest:
         if threading.current_thread() is threading.main_thread():
             old = {s: signal.signal(s, request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
         clock = self.clock
+        self._resolution_s = _declared_resolution_s(self.opts, recording)
 
         def on_frame(sample: zenoh.Sample) -> None:
             # Only the run's clock is read here; no exception may escape.
@@ -414,7 +437,11 @@ class _Ingest:
             return True
         return self.clock.silent_for_s(time.monotonic()) > self.opts.idle_exit_s
 
-    def _publish(self, session: Any, frame: bytes, t_s: float) -> None:
+    def _publish(
+        self, session: Any, frame: bytes, t_s: float, time_resolution_s: float = 0.0
+    ) -> None:
+        """Put one frame on the run's air at simulated time t_s; `time_resolution_s`:
+        how coarse t_s is (FrameMeta: the agents widen their checks by it)."""
         import zenoh
 
         kind, icao = classify_frame(frame)
@@ -424,7 +451,7 @@ class _Ingest:
         if self.opts.icaos and icao not in self.opts.icaos:
             self.counts.filtered += 1
             return
-        meta = FrameMeta(t_s, self._seq[icao], -1)
+        meta = FrameMeta(t_s, self._seq[icao], -1, time_resolution_s=time_resolution_s)
         self._seq[icao] += 1
         session.put(
             self.keys.adsb(icao, WIDE),
@@ -443,7 +470,8 @@ class _Ingest:
         offset = start - first
         for t_file, frame in recording.frames:
             if t_file is None:
-                self._publish(session, frame, self._now())
+                override_s = self.opts.time_resolution_s
+                self._publish(session, frame, self._now(), override_s or 0.0)
                 continue
             t_sim = t_file + offset
             if t_sim < self._now() - self.opts.late_s:
@@ -455,7 +483,7 @@ class _Ingest:
                 if self._run_over():
                     return
                 time.sleep(0.01)
-            self._publish(session, frame, t_sim)
+            self._publish(session, frame, t_sim, self._resolution_s)
             if self.stop.is_set():
                 return
 
@@ -473,7 +501,7 @@ class _Ingest:
                         if t_s is None:
                             self.counts.early += 1
                             continue
-                        self._publish(session, frame, t_s)
+                        self._publish(session, frame, t_s, self._resolution_s)
             except OSError as exc:
                 log.warning("%s:%d: %s; retrying in %.1f s", host, port, exc, backoff_s)
                 if self.stop.wait(backoff_s):

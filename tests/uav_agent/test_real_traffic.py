@@ -300,9 +300,21 @@ def test_csv_and_sbs_files(tmp_path: Path) -> None:
         read_recording(sbs)
 
 
-def test_ingesting_a_coarse_recording_into_a_run_warns(capsys: pytest.CaptureFixture[str]) -> None:
-    # No run is on the air (exit 1 after --wait-s 0); the warning comes first.
+def test_ingesting_a_coarse_recording_into_a_run_says_the_frames_declare_it(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # No run is on the air (exit 1 after --wait-s 0); the info line comes first.
     argv = ["--file", str(AIRLINER), "--run", "r1", "--wait-s", "0"]
     assert ingest_main([*argv, "--mode", "peer", "--no-multicast-scouting"]) == 1
     err = capsys.readouterr().err.splitlines()
-    assert err[0].startswith(f"uavsim ingest: warning: {AIRLINER}: times to 1 s;")
+    assert err[0].startswith(f"uavsim ingest: {AIRLINER}: times to 1 s; the frames declare it")
+    assert "agents widen their plausibility checks" in err[0]
+    # --time-resolution-s overrides the file's own, and is checked like every number
+    argv += ["--time-resolution-s", "2.5"]
+    assert ingest_main([*argv, "--mode", "peer", "--no-multicast-scouting"]) == 1
+    assert "times to 2.5 s" in capsys.readouterr().err.splitlines()[0]
+    bad = [*argv[:-1], "-1"]
+    assert ingest_main(bad) == 2
+    assert capsys.readouterr().err.strip() == (
+        "uavsim ingest: --time-resolution-s: '-1' must be a number >= 0"
+    )
