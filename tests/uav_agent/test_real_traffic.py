@@ -97,12 +97,16 @@ def test_a_spoofer_on_the_real_aircraft_address_is_still_refused(airliner: Recor
 
 def _core_hearing(airliner: Recording, time_resolution_s: float) -> Receiver:
     """A UAV's AgentCore (defaults: the global plausibility config, exact times) that
-    hears the airliner's frames as an ingest publishes them (FrameMeta(t, seq, -1) with
-    the declared resolution), stepping at 1 s; its receiver, after the whole flight."""
+    hears the airliner's frames as an ingest publishes them: FrameMeta(t, seq, -1) with
+    the declared resolution, through its bytes, to the agent process's participant (what
+    the node calls with each sample), stepping at 1 s; its receiver, after the flight."""
+    from broadcaster.bus.wire import FrameMeta
     from broadcaster.channel import ChannelModel
+    from broadcaster.tiles import WIDE
     from uav_agent.core import AgentConfig, AgentCore
     from uav_agent.guidance import GuidanceConfig
     from uav_agent.kinematics import Limits
+    from uav_agent.process import AgentParticipant
 
     core = AgentCore(
         AgentConfig(
@@ -122,13 +126,15 @@ def _core_hearing(airliner: Recording, time_resolution_s: float) -> Receiver:
         )
     )
     assert core.receiver.plausibility.config.time_resolution_s == 0.0
+    participant = AgentParticipant(core)
     frames = _frames_at(airliner)
     k = 0
     for step in range(math.ceil(frames[-1][0]) + 2):
         t_s = float(step)
         while k < len(frames) and frames[k][0] < t_s:
             t_file, frame = frames[k]
-            core.hear(frame, ICAO, k, t_file, -1, time_resolution_s=time_resolution_s)
+            meta = FrameMeta(t_file, k, -1, time_resolution_s=time_resolution_s)
+            participant.hear(ICAO, frame, FrameMeta.decode(meta.encode()), None, WIDE)
             k += 1
         core.step(t_s)
     assert k == len(frames)
