@@ -160,6 +160,24 @@ def test_an_agent_hearing_a_declared_1s_recording_accepts_the_real_flight(
     assert exact.stats.decoded["position"] / kinds["position"] < 0.9
 
 
+def test_a_declared_resolution_widens_only_its_own_address(airliner: Recording) -> None:
+    # One receiver hears the real flight twice: as 406B90 declared at 1 s and, re-addressed
+    # to 406B91, declared at nothing (exact). Only the declared address gets the 1 s checks.
+    twin = 0x406B91
+    rx = Receiver(GeoOrigin(52.0, 4.0))
+    accepted: dict[int, int] = {ICAO: 0, twin: 0}
+    for t, f in _frames_at(airliner):
+        for icao, frame, resolution_s in ((ICAO, f, 1.0), (twin, _readdress(f, twin), 0.0)):
+            if isinstance(rx.receive(frame, t, resolution_s), PositionReport):
+                accepted[icao] += 1
+    positions = check_recording(airliner).aircraft[ICAO].kinds["position"]
+    assert accepted[ICAO] / positions >= 0.99
+    assert accepted[twin] / positions < 0.9  # judged as exact times, as before
+    assert rx.plausibility.config_of(twin) is rx.plausibility.config
+    rx.forget(ICAO)  # the declaration goes with the address's state
+    assert rx.plausibility.config_of(ICAO) is rx.plausibility.config
+
+
 def _readdress(frame: bytes, icao: int = ICAO) -> bytes:
     """The same DF17 ME field from another address, with its parity recomputed."""
     head = frame[:1] + icao.to_bytes(3, "big") + frame[4:11]
