@@ -65,6 +65,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import logging
+import math
 import signal
 import socket
 import sys
@@ -77,7 +78,7 @@ from pathlib import Path
 from typing import Any
 
 from broadcaster.bus.keys import RunKeys, validate_name
-from broadcaster.bus.wire import FrameMeta
+from broadcaster.bus.wire import MAX_TIME_RESOLUTION_S, FrameMeta
 from broadcaster.feeds.ingest import (
     IngestCounts,
     IngestInputError,
@@ -201,15 +202,18 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
     return parser
 
 
-def _number(option: str, text: str, *, low: float, strict: bool = False) -> float:
+def _number(
+    option: str, text: str, *, low: float, strict: bool = False, high: float = math.inf
+) -> float:
     try:
         value = float(text)
     except (TypeError, ValueError):
         value = float("nan")
     ok = value > low if strict else value >= low
-    if not (ok and value < float("inf")):
+    if not (ok and value < float("inf") and value <= high):
         relation = ">" if strict else ">="
-        raise IngestInputError(f"{option}: {text!r} must be a number {relation} {low:g}")
+        upper = f" and <= {high:g}" if math.isfinite(high) else ""
+        raise IngestInputError(f"{option}: {text!r} must be a number {relation} {low:g}{upper}")
     return value
 
 
@@ -267,7 +271,9 @@ def _options(args: argparse.Namespace) -> _Options:
         time_resolution_s=(
             None
             if args.time_resolution_s is None
-            else _number("--time-resolution-s", args.time_resolution_s, low=0.0)
+            else _number(
+                "--time-resolution-s", args.time_resolution_s, low=0.0, high=MAX_TIME_RESOLUTION_S
+            )
         ),
     )
 
@@ -291,7 +297,9 @@ def _check(args: argparse.Namespace) -> int:
                 raise IngestInputError(f"{name}: not used with --check (no run)")
         resolution_s = None
         if args.time_resolution_s is not None:
-            resolution_s = _number("--time-resolution-s", args.time_resolution_s, low=0.0)
+            resolution_s = _number(
+                "--time-resolution-s", args.time_resolution_s, low=0.0, high=MAX_TIME_RESOLUTION_S
+            )
         recording = read_recording(Path(args.file))
     except ValueError as exc:
         return _fail(exc)

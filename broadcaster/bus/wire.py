@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 __all__ = [
+    "MAX_TIME_RESOLUTION_S",
     "Ctl",
     "CtlCommand",
     "EventMessage",
@@ -80,6 +81,10 @@ def _encode_json(obj: object) -> bytes:
 # --------------------------------------------------------------------------- air
 
 
+MAX_TIME_RESOLUTION_S = 5.0
+"""The coarsest time resolution a frame may declare (FrameMeta.time_resolution_s), s."""
+
+
 @dataclass(frozen=True)
 class FrameMeta:
     """Attachment of a squitter put: when it was sent and its sender sequence number.
@@ -94,6 +99,9 @@ class FrameMeta:
     seconds) for ingested frames. The receiving agent's plausibility checks widen
     their time tolerances by it for the sender's address. A frame carries either a
     sender position or a resolution, not both (an ingested frame has no true position).
+
+    At most MAX_TIME_RESOLUTION_S: a coarser "timestamp" would switch the checks off
+    for the address that declares it.
 
     Byte forms, told apart by length: 24 B (no position, resolution 0), 48 B (a
     position, resolution 0), 32 B (no position, a resolution > 0); the first two are
@@ -114,8 +122,11 @@ class FrameMeta:
 
     def __post_init__(self) -> None:
         r = self.time_resolution_s
-        if not (math.isfinite(r) and r >= 0.0):
-            raise WireError(f"frame metadata: time_resolution_s: {r!r}, allowed: finite, >= 0")
+        if not (math.isfinite(r) and 0.0 <= r <= MAX_TIME_RESOLUTION_S):
+            raise WireError(
+                f"frame metadata: time_resolution_s: {r!r}, "
+                f"allowed: 0 .. {MAX_TIME_RESOLUTION_S:g} s"
+            )
         if r and not math.isnan(self.x_m):
             raise WireError(
                 "frame metadata: a sender position and a time_resolution_s, allowed: one of them"

@@ -298,7 +298,11 @@ def test_ingest_check_json_counts_replies_as_skipped(capsys: pytest.CaptureFixtu
         (["--file", "F"], "--run: required"),
         (
             ["--file", str(AIRLINER), "--check", "--time-resolution-s", "-1"],
-            "--time-resolution-s: '-1' must be a number >= 0",
+            "--time-resolution-s: '-1' must be a number >= 0 and <= 5",
+        ),
+        (
+            ["--file", str(AIRLINER), "--check", "--time-resolution-s", "60"],
+            "--time-resolution-s: '60' must be a number >= 0 and <= 5",
         ),
     ],
 )
@@ -340,5 +344,5 @@ def test_ingesting_a_coarse_recording_into_a_run_says_the_frames_declare_it(
     bad = [*argv[:-1], "-1"]
     assert ingest_main(bad) == 2
     assert capsys.readouterr().err.strip() == (
-        "uavsim ingest: --time-resolution-s: '-1' must be a number >= 0"
+        "uavsim ingest: --time-resolution-s: '-1' must be a number >= 0 and <= 5"
     )

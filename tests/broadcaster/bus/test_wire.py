@@ -102,8 +102,11 @@ def test_frame_metadata_of_a_bad_length_or_resolution_says_what_is_allowed() -> 
     with pytest.raises(WireError, match=r"frame metadata: 40 bytes, allowed: 24, 32 or 48"):
         FrameMeta.decode(b"\x00" * 40)
     bad = struct.pack("<dQqd", 1.0, 2, -1, -1.0)
-    with pytest.raises(WireError, match=r"time_resolution_s: -1.0, allowed: finite, >= 0"):
+    with pytest.raises(WireError, match=r"time_resolution_s: -1.0, allowed: 0 .. 5 s"):
         FrameMeta.decode(bad)
+    # a coarser "timestamp" would switch the checks off for the address declaring it
+    with pytest.raises(WireError, match=r"time_resolution_s: 1000000.0, allowed: 0 .. 5 s"):
+        FrameMeta.decode(struct.pack("<dQqd", 1.0, 2, -1, 1e6))
     with pytest.raises(WireError, match="one of them"):
         FrameMeta(1.0, 2, 3, 4.0, 5.0, 6.0, time_resolution_s=1.0)
 

@@ -13,6 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from broadcaster.bus.wire import (
+    MAX_TIME_RESOLUTION_S,
     Ctl,
     CtlCommand,
     EventMessage,
@@ -46,7 +47,7 @@ messages = st.one_of(
         finite,
         st.integers(0, 2**64 - 1),
         int64,
-        time_resolution_s=st.floats(0.0, 3600.0),
+        time_resolution_s=st.floats(0.0, MAX_TIME_RESOLUTION_S),
     ),
     st.builds(Sync, int64, st.booleans()),
     st.builds(Hello, st.frozensets(ids, max_size=6)),
