@@ -33,7 +33,14 @@ machines (docs/ARCHITECTURE.md, "Lockstep over Zenoh"):
    not heard on the bus for more than GAP_S and then heard again (a network
    partition healed, a router restarted, a sender that stalled or came back
    into range) is a `HearingGap`: logged as a warning when it closes and listed
-   in the final record (`node.hearing_gaps`).
+   in the final record (`node.hearing_gaps`). ADS-B frames from one address
+   beyond a transmitter's budget (broadcaster.bus.rate_limit: a token bucket per
+   address, in simulated s) are dropped in the Zenoh callback, before anything
+   is decoded or heard: a flood on one address (a compromised member) costs a
+   receiver a dictionary look-up per frame, not a decode. Dropped frames are
+   counted per address in the final record (`node.rate_limited`) and logged as a
+   warning once per address. Lockstep has no limit: frames come paced by the
+   simulated clock, not the wall, and its results must not depend on the machine.
 4. End. After the last tick (duration reached, or every process reported
    done in the same tick) the participant's final record is published (and,
    with a log_dir, written as the last line of the process's own record,
@@ -57,6 +64,7 @@ from typing import Any, Protocol
 import zenoh
 
 from broadcaster.bus.keys import KeyKind, RunKeys
+from broadcaster.bus.rate_limit import Admission, SenderRateLimit
 from broadcaster.bus.wire import (
     Ctl,
     CtlCommand,
@@ -210,6 +218,7 @@ class Node:
         self._cpu_at_start_s = 0.0
         self._last_heard_s: dict[int, float] = {}  # real time: sender -> when last heard
         self.gaps: list[HearingGap] = []
+        self.rate_limit = SenderRateLimit()  # real time: ADS-B frames per address
 
     # ---------------------------------------------------------------- receive
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -228,6 +237,26 @@ class Node:
             )
         except Exception:
             self.bad_samples += 1
+
+    def _on_adsb_sample(self, sample: zenoh.Sample) -> None:
+        """Real time: an ADS-B frame; beyond its address's budget it is dropped here,
+        before it is queued (the budget runs on the monotonic clock, in simulated s)."""
+        try:
+            key = str(sample.key_expr)
+            address = key[key.rfind("/") + 1 :]
+            admission = self.rate_limit.admit(address, time.monotonic() * self.settings.time_scale)
+        except Exception:
+            self.bad_samples += 1
+            return
+        if admission is Admission.PASS:
+            self._on_sample(sample)
+        elif admission is Admission.DROP_FIRST:
+            log.warning(
+                "%s: %s sends more than %g ADS-B frames per second; dropping the excess",
+                self.settings.proc_id,
+                address[:16],
+                self.rate_limit.rate_frames_per_s,
+            )
 
     def _on_liveliness(self, sample: zenoh.Sample) -> None:
         try:
@@ -397,7 +426,9 @@ class Node:
         for tile in set(self._tile_subs) - set(wanted):
             self._tile_subs.pop(tile).undeclare()
         for tile in set(wanted) - set(self._tile_subs):
-            self._tile_subs[tile] = self._subscribe(session, wanted[tile])
+            self._tile_subs[tile] = session.declare_subscriber(
+                wanted[tile], self._on_adsb_sample, allowed_origin=zenoh.Locality.REMOTE
+            )
 
     def _put(
         self, session: zenoh.Session, key: str, payload: bytes, attachment: bytes | None = None
@@ -532,6 +563,8 @@ class Node:
                 },
             }
             record["node"]["hearing_gaps"] = [gap.to_wire() for gap in self.gaps]
+            # frames dropped per address beyond its budget (broadcaster.bus.rate_limit)
+            record["node"]["rate_limited"] = dict(sorted(self.rate_limit.dropped.items()))
         if self._log is not None:
             self._log.write(json.dumps({"t_s": step * s.step_s, "kind": "final", **record}) + "\n")
             self._log.flush()
