@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 
 __all__ = [
     "SENDER_BURST_FRAMES",
-    "Admission",
     "SENDER_RATE_FRAMES_PER_S",
+    "Admission",
     "SenderRateLimit",
 ]
 
