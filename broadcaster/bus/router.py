@@ -4,7 +4,10 @@ zenohd is not packaged here; the Python API runs the same router. With TLS
 files every link is mutual TLS (a node without a certificate of the fleet CA
 cannot connect), and with `--fleet` names access control lets only those
 certificate common names publish under `uavsim/**`; `--monitor` names may
-subscribe only.
+subscribe only. A fleet name given with its ICAO address (`--fleet uav1=4840D6`)
+is a member that may put only its own keys: ADS-B on that address, and its own
+hello, markers, truth, events and liveliness under process id = its name
+(`fleet_access_control`).
 """
 
 from __future__ import annotations
@@ -48,8 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--fleet",
         action="append",
         default=[],
-        metavar="CN",
-        help="certificate common name allowed to publish",
+        metavar="CN[=ICAO]",
+        help="certificate common name allowed to publish; with =ICAO (6 hex digits) only "
+        "ADS-B on that address and the keys of process id CN",
     )
     parser.add_argument(
         "--monitor",
@@ -74,6 +78,19 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 2
     tls = TlsFiles(*tls_args) if all(tls_args) else None
+    full, members = [], {}
+    for given in args.fleet:
+        name, sep, icao = given.partition("=")
+        if not sep:
+            full.append(name)
+        elif len(icao) == 6 and all(c in "0123456789abcdefABCDEF" for c in icao):
+            members[name] = int(icao, 16)
+        else:
+            print(
+                f"uavsim router: --fleet {given}: the address after = must be 6 hex digits",
+                file=sys.stderr,
+            )
+            return 2
     try:
         config = make_config(
             mode="router",
@@ -81,7 +98,9 @@ def main(argv: list[str] | None = None) -> int:
             connect=args.connect,
             multicast_scouting=False,
             tls=tls,
-            access_control=fleet_access_control(args.fleet, args.monitor) if args.fleet else None,
+            access_control=(
+                fleet_access_control(full, args.monitor, members) if args.fleet else None
+            ),
         )
     except Exception as exc:
         print(f"uavsim router: {exc}", file=sys.stderr)

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import zenoh
+
+from broadcaster.bus.keys import validate_name
 
 __all__ = [
     "TlsFiles",
@@ -75,13 +77,25 @@ class TlsFiles:
     mtls: bool = True
 
 
-def fleet_access_control(fleet: Sequence[str], monitors: Sequence[str] = ()) -> dict[str, Any]:
+def fleet_access_control(
+    fleet: Sequence[str],
+    monitors: Sequence[str] = (),
+    members: Mapping[str, int] | None = None,
+) -> dict[str, Any]:
     """Zenoh access control for a router: only the fleet may publish on uavsim keys.
 
-    `fleet` and `monitors` are certificate common names. Fleet members may do
-    everything under `uavsim/**`; monitors (ground stations, feeds) may only
-    subscribe; everyone else, and everything else, is denied.
+    `fleet`, `monitors` and the keys of `members` are certificate common names.
+    `fleet` names may do everything under `uavsim/**` (a ground runner, the traffic
+    generator). A member (`members`: name -> its ICAO address) may subscribe to and
+    receive everything under `uavsim/**` but put only its own keys in any run: ADS-B
+    frames on its own address (`air/adsb/<any tile>/<ICAO>`), and, as process id = its
+    certificate name, its hello, markers, truth, events and liveliness token; so a
+    compromised member cannot put frames under another address (it can still flood its
+    own, which the receivers' per-sender rate limit cuts: broadcaster.bus.rate_limit).
+    Monitors (ground stations, feeds) may only subscribe; everyone else, and
+    everything else, is denied.
     """
+    members = dict(members or {})
     everything = [
         "put",
         "delete",
@@ -93,44 +107,100 @@ def fleet_access_control(fleet: Sequence[str], monitors: Sequence[str] = ()) -> 
         "declare_liveliness_subscriber",
         "liveliness_query",
     ]
-    return {
-        "enabled": True,
-        "default_permission": "deny",
-        "rules": [
+    rules: list[dict[str, Any]] = [
+        {
+            "id": "fleet",
+            "messages": everything,
+            "flows": ["ingress", "egress"],
+            "permission": "allow",
+            "key_exprs": ["uavsim/**"],
+        },
+        {
+            "id": "monitor_subscribe",
+            "messages": ["declare_subscriber", "declare_liveliness_subscriber"],
+            "flows": ["ingress"],
+            "permission": "allow",
+            "key_exprs": ["uavsim/**"],
+        },
+        {
+            "id": "monitor_receive",
+            "messages": ["put", "delete", "liveliness_token"],
+            "flows": ["egress"],
+            "permission": "allow",
+            "key_exprs": ["uavsim/**"],
+        },
+    ]
+    subjects: list[dict[str, Any]] = []
+    policies: list[dict[str, Any]] = []
+    if fleet:
+        subjects.append({"id": "fleet", "cert_common_names": list(fleet)})
+        policies.append({"rules": ["fleet"], "subjects": ["fleet"]})
+    if monitors:
+        subjects.append({"id": "monitors", "cert_common_names": list(monitors)})
+        policies.append(
+            {"rules": ["monitor_subscribe", "monitor_receive"], "subjects": ["monitors"]}
+        )
+    if members:
+        rules += [
             {
-                "id": "fleet",
-                "messages": everything,
-                "flows": ["ingress", "egress"],
-                "permission": "allow",
-                "key_exprs": ["uavsim/**"],
-            },
-            {
-                "id": "monitor_subscribe",
-                "messages": ["declare_subscriber", "declare_liveliness_subscriber"],
+                "id": "member_listen",
+                "messages": [
+                    "declare_subscriber",
+                    "declare_liveliness_subscriber",
+                    "liveliness_query",
+                    "query",
+                ],
                 "flows": ["ingress"],
                 "permission": "allow",
                 "key_exprs": ["uavsim/**"],
             },
             {
-                "id": "monitor_receive",
-                "messages": ["put", "delete", "liveliness_token"],
+                "id": "member_receive",
+                "messages": ["put", "delete", "liveliness_token", "reply"],
                 "flows": ["egress"],
                 "permission": "allow",
                 "key_exprs": ["uavsim/**"],
             },
-        ],
-        "subjects": [
-            {"id": "fleet", "cert_common_names": list(fleet)},
-            *([{"id": "monitors", "cert_common_names": list(monitors)}] if monitors else []),
-        ],
-        "policies": [
-            {"rules": ["fleet"], "subjects": ["fleet"]},
-            *(
-                [{"rules": ["monitor_subscribe", "monitor_receive"], "subjects": ["monitors"]}]
-                if monitors
-                else []
-            ),
-        ],
+        ]
+    for i, (name, icao) in enumerate(sorted(members.items())):
+        if not 0 <= icao < 2**24:
+            raise ValueError(f"members: {name}: {icao!r} is not a 24-bit ICAO address")
+        validate_name(f"members: {name}", name)  # it is the member's process id in keys
+        rules += [
+            {
+                "id": f"member{i}_put",
+                "messages": ["put", "delete"],
+                "flows": ["ingress"],
+                "permission": "allow",
+                "key_exprs": [
+                    f"uavsim/*/air/adsb/*/{icao:06X}",
+                    f"uavsim/*/air/hello/{name}",
+                    f"uavsim/*/air/sync/{name}",
+                    f"uavsim/*/rec/truth/{name}",
+                    f"uavsim/*/rec/event/{name}",
+                ],
+            },
+            {
+                "id": f"member{i}_alive",
+                "messages": ["liveliness_token"],
+                "flows": ["ingress"],
+                "permission": "allow",
+                "key_exprs": [f"uavsim/*/alive/{name}"],
+            },
+        ]
+        subjects.append({"id": f"member{i}", "cert_common_names": [name]})
+        policies.append(
+            {
+                "rules": ["member_listen", "member_receive", f"member{i}_put", f"member{i}_alive"],
+                "subjects": [f"member{i}"],
+            }
+        )
+    return {
+        "enabled": True,
+        "default_permission": "deny",
+        "rules": rules,
+        "subjects": subjects,
+        "policies": policies,
     }
 
 

@@ -8,7 +8,11 @@ real Zenoh. The figures of what a flood costs are in BENCHMARKS.md (bench_flood.
 this test holds the part that protects: a flood on a tile no UAV listens to is never
 delivered to an agent (Zenoh routes a put only to matching subscribers), so the fleet
 flies as without it, while the recorder, which hears everything, logs it. A flood on
-the fleet's own tile does reach every agent: the control, so the test can fail.
+the fleet's own tile does reach every agent: the control, so the test can fail (its
+ghosts are 8 addresses, each under the per-sender budget). And the same flood from one
+address, a compromised fleet member flooding under its own address: the agents' per-sender
+rate limit (broadcaster.bus.rate_limit) drops it beyond the budget and counts it, and the
+fleet still resolves.
 """
 
 from __future__ import annotations
@@ -18,12 +22,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+from broadcaster.bus.rate_limit import SENDER_RATE_FRAMES_PER_S
 from broadcaster.tiles import tile_of
 from scenarios.runner import RunOptions, run_scenario
 from scenarios.schema import load_scenario
 
 REPO = Path(__file__).resolve().parents[2]
-GHOSTS = [0xF00000 + i for i in range(4)]
+GHOSTS = [0xF00000 + i for i in range(8)]  # 10.5 frames/simulated s each: under budget
+MEMBER = [0xF00000]  # the compromised member: the whole flood on its own address
 TIME_SCALE = 10.0
 FLOOD_HZ = 10 * 2 * 4.2 * TIME_SCALE  # 10x two UAVs' 4.2 frames per simulated second
 DURATION_S = 60.0  # past both resolutions (t = 17 s)
@@ -53,7 +59,7 @@ with zenoh.open(conf) as session:
 """
 
 
-def flooded_run(tmp_path: Path, tile: str) -> tuple[dict, dict]:
+def flooded_run(tmp_path: Path, tile: str, ghosts: list[int] = GHOSTS) -> tuple[dict, dict]:
     scenario = load_scenario(REPO / "scenarios" / "head_on.yaml")
     import dataclasses
 
@@ -67,11 +73,11 @@ def flooded_run(tmp_path: Path, tile: str) -> tuple[dict, dict]:
     flooders: list[subprocess.Popen[bytes]] = []
 
     def start_flooder(run_id: str, endpoint: str) -> None:
-        ghosts = ",".join(f"{g:06X}" for g in GHOSTS)
-        argv = [sys.executable, "-c", FLOODER, endpoint, run_id, str(FLOOD_HZ), tile, ghosts]
+        addresses = ",".join(f"{g:06X}" for g in ghosts)
+        argv = [sys.executable, "-c", FLOODER, endpoint, run_id, str(FLOOD_HZ), tile, addresses]
         flooders.append(subprocess.Popen(argv, cwd=REPO))
 
-    out = tmp_path / tile
+    out = tmp_path / f"{tile}_{len(ghosts)}"
     try:
         result = run_scenario(
             scenario, RunOptions(out_dir=out, progress=False, on_ready=start_flooder)
@@ -84,8 +90,8 @@ def flooded_run(tmp_path: Path, tile: str) -> tuple[dict, dict]:
     return result.summary, json.loads((out / "processes.json").read_text())
 
 
-def ghosts_heard(processes: dict) -> dict[str, int]:
-    names = {f"{g:06X}" for g in GHOSTS}
+def ghosts_heard(processes: dict, ghosts: list[int] = GHOSTS) -> dict[str, int]:
+    names = {f"{g:06X}" for g in ghosts}
     return {
         pid: sum(
             lat["count"]
@@ -106,10 +112,28 @@ def test_a_flood_on_a_far_tile_never_reaches_the_fleet_and_one_on_its_tile_does(
     assert all(a["resolutions"] for a in summary["aircraft"].values())
     # the recorder hears everything: the flood is in the run's record (adsb counters
     # are the agents'; the log is the recorder's)
-    log_lines = len((tmp_path / far / "adsb.log").read_text().splitlines())
+    log_lines = len((tmp_path / f"{far}_{len(GHOSTS)}" / "adsb.log").read_text().splitlines())
     assert log_lines > 5 * summary["adsb"]["sent"]
 
     # the control: the same flood on the tile at the middle, which both listen to
     summary, processes = flooded_run(tmp_path, tile_of(0.0, 0.0))
     heard = ghosts_heard(processes)
     assert min(heard.values()) > 0.5 * FLOOD_HZ * (DURATION_S / TIME_SCALE), heard
+
+
+def test_a_member_flooding_under_its_own_address_is_rate_limited_and_the_fleet_resolves(
+    tmp_path: Path,
+) -> None:
+    summary, processes = flooded_run(tmp_path, tile_of(0.0, 0.0), MEMBER)
+    assert summary["los_count"] == 0 and summary["faults"] == []
+    assert all(a["resolutions"] for a in summary["aircraft"].values())
+    heard = ghosts_heard(processes, MEMBER)
+    flood_per_sim_s = FLOOD_HZ / TIME_SCALE  # 84: 4.2x the budget
+    for pid, node in processes.items():
+        # only the flooding address is limited, never the fleet's own
+        assert set(node["rate_limited"]) == {"F00000"}, (pid, node["rate_limited"])
+        dropped = node["rate_limited"]["F00000"]
+        # what passed is about the budget's share of the flood, what was dropped the rest
+        share = heard[pid] / (heard[pid] + dropped)
+        assert share < 1.5 * SENDER_RATE_FRAMES_PER_S / flood_per_sim_s, (pid, heard, dropped)
+        assert dropped > 0.5 * (flood_per_sim_s - SENDER_RATE_FRAMES_PER_S) * DURATION_S

@@ -3,8 +3,11 @@
 A fleet CA signs the certificates of the router, the two UAVs and a ground
 monitor. A rogue with a certificate from another CA (claiming to be `west`)
 cannot connect at all; the monitor connects and hears the fleet, but the
-router's access control drops the ghost frames it tries to inject. The
-fleet's own traffic keeps flowing: the head-on pair resolves.
+router's access control drops the ghost frames it tries to inject. The two
+UAVs are members with their own addresses (`--fleet west=ICAO`): an insider
+holding west's own certificate may put ADS-B only on west's address, so its
+ghost frames are dropped too. The fleet's own traffic keeps flowing: the
+head-on pair resolves.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ from pathlib import Path
 
 import pytest
 from deployed import REPO, UAVSIM, agent_file, kinds, pair_outcome, wait_all
+
+from scenarios.schema import derive_icao
 
 GHOST_ICAO = "ABCDEF"
 
@@ -171,9 +176,9 @@ def test_rogue_cannot_inject_and_the_fleet_keeps_flying(tmp_path):
             "--tls-key",
             str(pki / "router.key"),
             "--fleet",
-            "west",
+            f"west={derive_icao('west')}",
             "--fleet",
-            "east",
+            f"east={derive_icao('east')}",
             "--monitor",
             "monitor",
         ],
@@ -210,25 +215,28 @@ def test_rogue_cannot_inject_and_the_fleet_keeps_flying(tmp_path):
                 )
             )
         time.sleep(9.0)  # the agents are flying now
-        attackers = {
-            name: subprocess.run(
+        running = {
+            name: subprocess.Popen(
                 [sys.executable, "-c", INTRUDER, str(pki), name, ca, endpoint, "secure", "10"],
                 cwd=REPO,
-                capture_output=True,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
                 text=True,
-                timeout=120,
             )
-            for name, ca in (("rogue", "rogueca"), ("monitor", "ca"))
+            # the insider: a second session with west's own certificate
+            for name, ca in (("rogue", "rogueca"), ("monitor", "ca"), ("west", "ca"))
         }
+        attackers = {name: p.communicate(timeout=120) for name, p in running.items()}
         codes = wait_all(procs, timeout_s=240)
         assert codes == [0, 0], [p.stdout.read() if p.stdout else "" for p in procs]
     finally:
         router.terminate()
         router.wait(timeout=10)
 
-    assert attackers["rogue"].stdout.startswith("REFUSED"), attackers["rogue"]
-    monitor = attackers["monitor"].stdout.split()
-    assert monitor[:2] == ["CONNECTED", "heard"] and int(monitor[2]) > 0, attackers["monitor"]
+    assert attackers["rogue"][0].startswith("REFUSED"), attackers["rogue"]
+    for name in ("monitor", "west"):
+        said = attackers[name][0].split()
+        assert said[:2] == ["CONNECTED", "heard"] and int(said[2]) > 0, attackers[name]
     outcome = pair_outcome(tmp_path)
     for uav_id in ("west", "east"):
         events = outcome["events"][uav_id]
