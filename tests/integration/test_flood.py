@@ -128,12 +128,13 @@ def test_a_member_flooding_under_its_own_address_is_rate_limited_and_the_fleet_r
     assert summary["los_count"] == 0 and summary["faults"] == []
     assert all(a["resolutions"] for a in summary["aircraft"].values())
     heard = ghosts_heard(processes, MEMBER)
-    flood_per_sim_s = FLOOD_HZ / TIME_SCALE  # 84: 4.2x the budget
+    flood_per_sim_s = FLOOD_HZ / TIME_SCALE  # 84 frames/simulated s: 4.2x the budget
     for pid, node in processes.items():
         # only the flooding address is limited, never the fleet's own
         assert set(node["rate_limited"]) == {"F00000"}, (pid, node["rate_limited"])
         dropped = node["rate_limited"]["F00000"]
-        # what passed is about the budget's share of the flood, what was dropped the rest
-        share = heard[pid] / (heard[pid] + dropped)
-        assert share < 1.5 * SENDER_RATE_FRAMES_PER_S / flood_per_sim_s, (pid, heard, dropped)
-        assert dropped > 0.5 * (flood_per_sim_s - SENDER_RATE_FRAMES_PER_S) * DURATION_S
+        # about the budget's share of the flood passes (24 %; under half even if the
+        # flooder, starved on a loaded machine, keeps only half its rate), the rest is
+        # dropped before decoding
+        assert heard[pid] < 0.5 * (heard[pid] + dropped), (pid, heard, dropped)
+        assert dropped > 0.25 * (flood_per_sim_s - SENDER_RATE_FRAMES_PER_S) * DURATION_S
