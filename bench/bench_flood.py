@@ -23,7 +23,8 @@ the same invocation (the machine's load then hits all of them alike):
 
 From each run's processes.json: late ticks (share of all ticks, and the worst agent),
 the delivery latency of the fleet's own frames (median of the per-sender p50s, worst
-per-sender p99), CPU per agent, frames each agent heard per second, LoS; and the CPU
+per-sender p99), CPU per agent, frames each agent heard per second and dropped by the
+rate limit per second, hearing gaps (a sender unheard for more than 2 s), LoS; and the CPU
 the runner (router and recorder, this process) used. The baseline is ``none``: the
 ratio of late ticks and latency against it says what the flood cost the fleet.
 
@@ -150,6 +151,7 @@ def run_once(mode: str, args: argparse.Namespace, out_root: Path, index: int) ->
                 p50s.append(lat["p50"])
                 p99s.append(lat["p99"])
         heard.append(node["latency_ms"]["delivery"]["count"])
+    gaps_s = [g["length_s"] for n in nodes.values() for g in n.get("hearing_gaps", [])]
     rate_limited = sum(sum(n.get("rate_limited", {}).values()) for n in nodes.values())
     ticks = sum(n["ticks"] for n in nodes.values())
     late = sum(n["late_ticks"] for n in nodes.values())
@@ -168,6 +170,8 @@ def run_once(mode: str, args: argparse.Namespace, out_root: Path, index: int) ->
         "faults": len(summary["faults"]),
         "adsb_log_lines": len((out / "adsb.log").read_text().splitlines()),
         "rate_limited_per_agent_s": rate_limited / len(nodes) / sim_s,
+        "gaps": len(gaps_s),
+        "longest_gap_s": max(gaps_s, default=0.0),
         # the agents' node has the per-sender limit (its final record says what it dropped)
         "limit": all("rate_limited" in n for n in nodes.values()),
     }
@@ -211,7 +215,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         "mode                 limit  flood/s  late ticks  worst agent  delivery p50/p99 ms  "
-        "CPU/agent  heard/agent/s  limited/agent/s  runner CPU  adsb.log lines  LoS  faults"
+        "CPU/agent  heard/agent/s  limited/agent/s  gaps (longest s)  runner CPU  "
+        "adsb.log lines  LoS  faults"
     )
     for r in rows:
         print(
@@ -220,6 +225,7 @@ def main(argv: list[str] | None = None) -> int:
             f"  {r['late_worst']:11.2%}"
             f"  {r['delivery_p50']:8.1f} / {r['delivery_p99']:7.1f}  {r['cpu_per_agent']:9.3f}"
             f"  {r['heard_per_agent_s']:13.1f}  {r['rate_limited_per_agent_s']:15.1f}"
+            f"  {r['gaps']:5d} ({r['longest_gap_s']:6.1f})"
             f"  {r['runner_cpu']:10.2f}  {r['adsb_log_lines']:14d}"
             f"  {r['los']:3d}  {r['faults']:6d}"
         )
