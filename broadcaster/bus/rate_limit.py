@@ -9,9 +9,12 @@ and identification only (broadcaster.schedule), at most 5.2 a second, 4.2 on ave
 
 A receiving node (broadcaster.bus.node, real time) admits at most
 SENDER_RATE_FRAMES_PER_S frames per simulated second from one address, with bursts of
-SENDER_BURST_FRAMES: three times DO-260B's fastest rate, and two seconds of it at once
-(a batch held up on the network, a sender's frames of one tick put back to back). A
-legitimate sender never comes near it; a flood on one address (a compromised fleet
+SENDER_BURST_FRAMES: three times DO-260B's fastest rate, and about 19 simulated seconds
+of a sender's frames at once (5.2 a second): what a receiver gets in one go when the
+network or the receiver itself was held up that long (a stalled process, a starved
+machine: the backlog is delivered when it resumes). A legitimate sender never comes near
+it (a receiver held up longer loses part of each sender's stale backlog, not what comes
+after); a flood on one address (a compromised fleet
 member, a monitor replaying) is cut to this budget before the receiver decodes
 anything. A flood spread over many addresses is not stopped here: every address stays
 under its own budget (that is for the router's access control).
@@ -32,7 +35,7 @@ __all__ = [
 ]
 
 SENDER_RATE_FRAMES_PER_S = 20.0  # 3x DO-260B's ~6.5 squitters/s of one address, rounded up
-SENDER_BURST_FRAMES = 40.0  # 2 s at that rate
+SENDER_BURST_FRAMES = 100.0  # 5 s at that rate, ~19 s of a sender at 5.2 frames/s
 # Past this many addresses in the table, buckets that have refilled (the same as absent)
 # are forgotten, so a flood of made-up addresses cannot grow the table without bound.
 MAX_TRACKED_ADDRESSES = 4096
