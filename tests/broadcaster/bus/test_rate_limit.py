@@ -24,6 +24,18 @@ def test_the_do260b_schedule_of_many_senders_is_never_limited() -> None:
     assert limit.dropped == {}
 
 
+def test_a_receivers_backlog_after_a_stall_of_15_s_passes_whole() -> None:
+    limit = SenderRateLimit()
+    schedule = SquitterSchedule(0x4840D6, seed=3)
+    for step in range(1, 101):  # 10 s heard as sent
+        assert all(
+            limit.admit("4840D6", step * 0.1) is Admission.PASS for _ in schedule.due(step * 0.1)
+        )
+    backlog = schedule.due(25.0)  # 15 s of frames delivered at once when the receiver resumes
+    assert len(backlog) > 60
+    assert all(limit.admit("4840D6", 25.0) is Admission.PASS for _ in backlog)
+
+
 def test_a_flood_on_one_address_is_cut_to_the_rate_and_counted_once_warned() -> None:
     limit = SenderRateLimit()
     flood_hz = 336.0  # 10x a fleet of 8 at 4.2 frames/s each
