@@ -252,7 +252,7 @@ class Node:
             self._on_sample(sample)
         elif admission is Admission.DROP_FIRST:
             log.warning(
-                "%s: %s sends more than %g ADS-B frames per second; dropping the excess",
+                "%s: %s sends more than %g ADS-B frames per simulated second; dropping the excess",
                 self.settings.proc_id,
                 address[:16],
                 self.rate_limit.rate_frames_per_s,
@@ -563,8 +563,10 @@ class Node:
                 },
             }
             record["node"]["hearing_gaps"] = [gap.to_wire() for gap in self.gaps]
-            # frames dropped per address beyond its budget (broadcaster.bus.rate_limit)
-            record["node"]["rate_limited"] = dict(sorted(self.rate_limit.dropped.items()))
+            # frames dropped per address beyond its budget (broadcaster.bus.rate_limit);
+            # copied first (one C call): the Zenoh callbacks may still be adding to it
+            dropped = self.rate_limit.dropped.copy()
+            record["node"]["rate_limited"] = dict(sorted(dropped.items()))
         if self._log is not None:
             self._log.write(json.dumps({"t_s": step * s.step_s, "kind": "final", **record}) + "\n")
             self._log.flush()
