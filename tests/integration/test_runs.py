@@ -98,21 +98,23 @@ def test_head_on_run_writes_every_record(head_on_run):
     assert header.startswith("t_s,id,kind,x_m,y_m")
 
 
+# The showcase and ring8 tests read the golden records (tests/golden/<name>/summary.json): the
+# distributed run of each of these scenarios gives its record byte for byte
+# (tests/integration/test_golden.py), so what a record says, the run does; running
+# them again here cost minutes of the suite and proved nothing more.
+def golden_summary(name: str) -> dict:
+    return json.loads((REPO / "tests" / "golden" / name / "summary.json").read_text())
+
+
 @pytest.mark.parametrize("strategy", ["speed", "heading", "compound"])
-def test_each_showcase_selects_its_strategy(strategy, tmp_path):
-    out = tmp_path / strategy
-    proc = uavsim("run", str(SCENARIOS / f"showcase_{strategy}.yaml"), "--out", str(out), "--quiet")
-    assert proc.returncode == 0, proc.stderr
-    summary = summary_of(out)
+def test_each_showcase_selects_its_strategy(strategy):
+    summary = golden_summary(f"showcase_{strategy}")
     assert first_strategies(summary) == {"uav": strategy}
     assert summary["los_count"] == 0
 
 
-@pytest.mark.slow
-def test_ring8_ends_with_no_los(tmp_path):
-    proc = uavsim("run", str(SCENARIOS / "ring8.yaml"), "--out", str(tmp_path), "--quiet")
-    assert proc.returncode == 0, proc.stderr
-    summary = summary_of(tmp_path)
+def test_ring8_ends_with_no_los():
+    summary = golden_summary("ring8")
     assert summary["los_count"] == 0
     assert len(summary["aircraft"]) == 8
     assert all(a["resolutions"] for a in summary["aircraft"].values())

@@ -77,7 +77,8 @@ def assert_resolved(summary: dict) -> None:
 
 @pytest.mark.parametrize("clock", ["lockstep", "realtime"])
 def test_an_agent_hears_only_senders_within_its_range(tmp_path, clock):
-    extra = ["--clock", "realtime", "--time-scale", "20"] if clock == "realtime" else []
+    # 10x: at 20x a run beside the overload test (20 agents on one CPU) fell behind
+    extra = ["--clock", "realtime", "--time-scale", "10"] if clock == "realtime" else []
     summary = run(tmp_path, "ranged", two_pairs(10_000.0), *extra)
     assert_resolved(summary)
     aircraft = summary["aircraft"]
