@@ -122,12 +122,14 @@ class FrameMeta:
 
     def __post_init__(self) -> None:
         r = self.time_resolution_s
-        if not (math.isfinite(r) and 0.0 <= r <= MAX_TIME_RESOLUTION_S):
+        if r == 0.0:  # every simulated frame: nothing to check (made and read per frame)
+            return
+        if not 0.0 < r <= MAX_TIME_RESOLUTION_S:  # NaN fails this too
             raise WireError(
                 f"frame metadata: time_resolution_s: {r!r}, "
                 f"allowed: 0 .. {MAX_TIME_RESOLUTION_S:g} s"
             )
-        if r and not math.isnan(self.x_m):
+        if not math.isnan(self.x_m):
             raise WireError(
                 "frame metadata: a sender position and a time_resolution_s, allowed: one of them"
             )

@@ -118,6 +118,19 @@ def pair_outcome(folder: Path) -> dict[str, Any]:
     }
 
 
+def start_agent(config: Path, netns: str | None = None) -> subprocess.Popen[str]:
+    """`uavsim agent --config CONFIG` as its own process (inside network namespace
+    `netns` if given), its stdout and stderr together in one text pipe."""
+    prefix = ["ip", "netns", "exec", netns] if netns is not None else []
+    return subprocess.Popen(
+        [*prefix, *UAVSIM, "agent", "--config", str(config)],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+
+
 def wait_all(procs: list[subprocess.Popen[str]], timeout_s: float) -> list[int]:
     deadline = time.monotonic() + timeout_s
     codes = []

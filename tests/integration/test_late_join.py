@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import socket
-import subprocess
 import time
 
-from deployed import REPO, UAVSIM, agent_file, kinds, pair_outcome, wait_all
+from deployed import agent_file, kinds, pair_outcome, start_agent, wait_all
 
 
 def _free_port() -> int:
@@ -32,21 +31,9 @@ def test_late_joining_agent_builds_its_tracks_and_resolves(tmp_path):
         start_utc=start_utc,
         zenoh={"mode": "peer", "connect": [endpoint], "multicast_scouting": False},
     )
-    first = subprocess.Popen(
-        [*UAVSIM, "agent", "--config", str(west)],
-        cwd=REPO,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    first = start_agent(west)
     time.sleep(9.0)  # west has been flying ~20 simulated seconds, alone
-    second = subprocess.Popen(
-        [*UAVSIM, "agent", "--config", str(east)],
-        cwd=REPO,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    second = start_agent(east)
     codes = wait_all([first, second], timeout_s=240)
     assert codes == [0, 0], [p.stdout.read() if p.stdout else "" for p in (first, second)]
     outcome = pair_outcome(tmp_path)

@@ -6,10 +6,9 @@ It skips, saying why, where namespaces cannot be made (not root, no `ip`).
 
 from __future__ import annotations
 
-import subprocess
 import time
 
-from deployed import REPO, UAVSIM, TwoHosts, agent_file, kinds, pair_outcome, wait_all
+from deployed import TwoHosts, agent_file, kinds, pair_outcome, start_agent, wait_all
 
 
 def test_head_on_across_two_hosts_resolves_with_no_los(two_hosts: TwoHosts, tmp_path):
@@ -30,16 +29,7 @@ def test_head_on_across_two_hosts_resolves_with_no_los(two_hosts: TwoHosts, tmp_
         start_utc=start_utc,
         zenoh={"mode": "peer", "connect": [f"tcp/{addr_a}:7447"], "multicast_scouting": False},
     )
-    procs = [
-        subprocess.Popen(
-            ["ip", "netns", "exec", host, *UAVSIM, "agent", "--config", str(cfg)],
-            cwd=REPO,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-        )
-        for host, cfg in ((host_a, west), (host_b, east))
-    ]
+    procs = [start_agent(cfg, netns=host) for host, cfg in ((host_a, west), (host_b, east))]
     codes = wait_all(procs, timeout_s=240)
     logs = [p.stdout.read() if p.stdout else "" for p in procs]
     assert codes == [0, 0], logs

@@ -22,21 +22,19 @@ The test skips, saying why, where namespaces cannot be made (not root, no `ip`).
 from __future__ import annotations
 
 import math
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
 
 import pytest
 from deployed import (
-    REPO,
-    UAVSIM,
     TwoHosts,
     agent_file,
     final_record,
     icao_of,
     ip_checked,
     records,
+    start_agent,
     wait_all,
     wait_until_tracked,
 )
@@ -95,13 +93,7 @@ def test_partition_of_20_s_coasts_drops_reacquires_and_resolves(two_hosts: TwoHo
         )
     }
     procs = [
-        subprocess.Popen(
-            ["ip", "netns", "exec", host, *UAVSIM, "agent", "--config", str(files[uav_id])],
-            cwd=REPO,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-        )
+        start_agent(files[uav_id], netns=host)
         for host, uav_id in ((host_a, "west"), (host_b, "east"))
     ]
     try:

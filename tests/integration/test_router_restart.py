@@ -30,6 +30,7 @@ from deployed import (
     final_record,
     icao_of,
     records,
+    start_agent,
     wait_all,
     wait_until_tracked,
 )
@@ -84,15 +85,7 @@ def test_router_killed_and_restarted_agents_reconnect_and_keep_records(tmp_path)
                 uav={"alt_m": 120, "speed_mps": 60, **GEOMETRY[uav_id]},
                 zenoh={"mode": "client", "connect": [endpoint], "multicast_scouting": False},
             )
-            agents.append(
-                subprocess.Popen(
-                    [*UAVSIM, "agent", "--config", str(config)],
-                    cwd=REPO,
-                    stdout=subprocess.PIPE,
-                    stderr=subprocess.STDOUT,
-                    text=True,
-                )
-            )
+            agents.append(start_agent(config))
         wait_until_tracked(tmp_path, ("west", "east"), by_wall_s=start_utc + KILL_BY_S)
         router.kill()  # SIGKILL: no goodbye to anyone
         router.wait()

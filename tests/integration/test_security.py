@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 import pytest
-from deployed import REPO, UAVSIM, agent_file, kinds, pair_outcome, wait_all
+from deployed import REPO, UAVSIM, agent_file, kinds, pair_outcome, start_agent, wait_all
 
 from scenarios.schema import derive_icao
 
@@ -205,15 +205,7 @@ def test_rogue_cannot_inject_and_the_fleet_keeps_flying(tmp_path):
                     "key": str(pki / f"{uav_id}.key"),
                 },
             )
-            procs.append(
-                subprocess.Popen(
-                    [*UAVSIM, "agent", "--config", str(cfg)],
-                    cwd=REPO,
-                    stdout=subprocess.PIPE,
-                    stderr=subprocess.STDOUT,
-                    text=True,
-                )
-            )
+            procs.append(start_agent(cfg))
         time.sleep(9.0)  # the agents are flying now
         running = {
             name: subprocess.Popen(
