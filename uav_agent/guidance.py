@@ -18,11 +18,6 @@ instead is the resolution method's (`uav_agent.resolution`, chosen by
   intruder the advisory was for, is passed to the resolver as a failed
   advisory (`escalate_from`, its strategy); the paper's method then starts at
   the next strategy in its priority order.
-- The cooperative method (`uav_agent.resolution.cooperative`): the held
-  advisory is re-tested against the cooperating intruders as they will be once
-  they have mirrored the rest of the own change, and an intruder whose
-  conflict comes back during the resolution loses the reciprocity (full
-  responsibility towards it) until the resume.
 - Hysteresis: the UAV returns to `direct` only when every intruder it
   resolved against is past its closest approach (the paper: hold the
   resolution until the conflict is over, then fly direct to the goal), the
@@ -41,7 +36,7 @@ one (``uav_agent.resolution``'s protocols):
   the held command is conflict-free and `hold_s` has passed, without the
   direct-course test (as in BlueSky: a conflict of the direct course is
   detected and resolved again at the next tick);
-- a `Steering` method (ORCA) is recomputed at every tick of a resolution: a
+- a `Steering` method (ORCA, the cooperative method) is recomputed at every tick of a resolution: a
   conflict of the direct-to-goal velocity starts it, each tick it steers from
   the own velocity towards the direct-to-goal velocity (the preferred velocity
   and the centre of its box) against every intruder not vertically separated
@@ -70,7 +65,6 @@ import numpy as np
 from uav_agent.detection import ConflictInfo, Detector, DetectorConfig, Intruder, IntruderSet
 from uav_agent.resolution import (
     Advisory,
-    CooperativeResolver,
     Cost,
     Releasing,
     ResolutionMethod,
@@ -161,15 +155,11 @@ class Guidance:
     _v_cmd_mps: tuple[float, float] = (0.0, 0.0)
     _since_s: float = -math.inf
     _resolved_for: frozenset[int] = field(default_factory=frozenset)
-    # cooperative method: intruders whose conflict came back during this resolution (they
-    # did not take their share); full responsibility towards them until the resume
-    _full_for: frozenset[int] = field(default_factory=frozenset)
     _last_strategy: Strategy = Strategy.NONE
     _detector: Detector = field(init=False, repr=False)
     _resolver: Resolver = field(init=False, repr=False)
     _releasing: Releasing | None = field(init=False, repr=False, default=None)
     _steering: Steering | None = field(init=False, repr=False, default=None)
-    _cooperative: CooperativeResolver | None = field(init=False, repr=False, default=None)
 
     def __post_init__(self) -> None:
         self._detector = Detector(self.config.detector_config())
@@ -178,8 +168,6 @@ class Guidance:
             self._steering = self._resolver
         elif isinstance(self._resolver, Releasing):
             self._releasing = self._resolver
-        resolver = self._resolver
-        self._cooperative = resolver if isinstance(resolver, CooperativeResolver) else None
 
     def decide(
         self,
@@ -199,8 +187,7 @@ class Guidance:
         The course it leaves for a resolution and comes back to is direct to
         ``goal_m`` at cruise speed, or ``v_pref_mps`` when given (a hold at the goal).
         ``cooperative``: the intruders known to run the cooperative method (used by that
-        method only: reciprocal cones, and the held advisory re-tested against the
-        intruders' mirrored change, see :mod:`uav_agent.resolution.cooperative`).
+        method only: their cones are reciprocal, see :mod:`uav_agent.resolution.cooperative`).
         """
         cfg = self.config
         detect = self._detector.detect
@@ -218,30 +205,26 @@ class Guidance:
             v_direct = (0.0, 0.0)
         if self._steering is not None:
             return self._steer(
-                self._steering, t_s, p_own_m, v_own_mps, alt_own_m, vz_own_mps, v_direct, intr
+                self._steering,
+                t_s,
+                p_own_m,
+                v_own_mps,
+                alt_own_m,
+                vz_own_mps,
+                v_direct,
+                intr,
+                cooperative,
             )
         if self.mode == Mode.DIRECT:
             conflicts = detect(p_own_m, v_direct, alt_own_m, vz_own_mps, intr)
             if not conflicts:
                 return Decision(v_direct, Mode.DIRECT, ())
-            return self._resolve(t_s, p_own_m, v_direct, conflicts, intr, v_own_mps, cooperative)
+            return self._resolve(t_s, p_own_m, v_direct, conflicts, intr)
 
         # resolving
-        coop = self._cooperative
-        cooperative = cooperative - self._full_for
-        held = (
-            intr
-            if coop is None
-            else coop.retest_set(
-                intr, np.asarray(v_own_mps), np.asarray(self._v_cmd_mps), cooperative
-            )
-        )
-        conflicts = detect(p_own_m, self._v_cmd_mps, alt_own_m, vz_own_mps, held)
+        conflicts = detect(p_own_m, self._v_cmd_mps, alt_own_m, vz_own_mps, intr)
         if conflicts:
-            # cooperative: re-resolve from the direct course, so that re-resolutions in a
-            # crowd do not add up turn after turn (the deviation stays within the limits)
-            v_from = self._v_cmd_mps if coop is None else v_direct
-            return self._resolve(t_s, p_own_m, v_from, conflicts, intr, v_own_mps, cooperative)
+            return self._resolve(t_s, p_own_m, self._v_cmd_mps, conflicts, intr)
         if self._releasing is not None:
             if t_s - self._since_s >= cfg.hold_s and self._releasing.released(
                 np.asarray(p_own_m, dtype=np.float64),
@@ -268,7 +251,6 @@ class Guidance:
     def _resume(self, v_direct: tuple[float, float]) -> Decision:
         self.mode = Mode.DIRECT
         self._resolved_for = frozenset()
-        self._full_for = frozenset()
         return Decision(v_direct, Mode.DIRECT, (), resumed=True)
 
     def _steer(
@@ -281,6 +263,7 @@ class Guidance:
         vz_own_mps: float,
         v_direct: tuple[float, float],
         intruders: IntruderSet,
+        cooperative: frozenset[int],
     ) -> Decision:
         """A tick of a method recomputed every tick (see the module docstring)."""
         cfg = self.config
@@ -306,6 +289,8 @@ class Guidance:
             np.asarray(v_own_mps, dtype=np.float64),
             np.asarray(v_direct, dtype=np.float64),
             self._vertical_neighbours(alt_own_m, vz_own_mps, intruders),
+            cooperative=cooperative,
+            v_prev_mps=np.asarray(self._v_cmd_mps) if self.mode == Mode.RESOLVING else None,
         )
         in_conflict = frozenset(c.icao for c in conflicts)
         if self.mode == Mode.DIRECT:
@@ -355,8 +340,6 @@ class Guidance:
         v_from_mps: tuple[float, float],
         conflicts: tuple[ConflictInfo, ...],
         intruders: IntruderSet,
-        v_own_mps: tuple[float, float],
-        cooperative: frozenset[int],
     ) -> Decision:
         in_conflict = {c.icao for c in conflicts}
         # escalation: a conflict back during a resolution against an intruder it was for
@@ -364,23 +347,9 @@ class Guidance:
         p_own = np.asarray(p_own_m, dtype=np.float64)
         v_from = np.asarray(v_from_mps, dtype=np.float64)
         escalate_from = self._last_strategy if failed else None
-        if self._cooperative is not None and failed:
-            self._full_for |= in_conflict & self._resolved_for
-            cooperative = cooperative - self._full_for
-        if self._cooperative is None:
-            advisory = self._resolver.resolve(
-                p_own, v_from, intruders, conflicts, escalate_from=escalate_from
-            )
-        else:
-            advisory = self._cooperative.resolve(
-                p_own,
-                v_from,
-                intruders,
-                conflicts,
-                escalate_from=escalate_from,
-                v_own_mps=np.asarray(v_own_mps, dtype=np.float64),
-                cooperative=cooperative,
-            )
+        advisory = self._resolver.resolve(
+            p_own, v_from, intruders, conflicts, escalate_from=escalate_from
+        )
         if advisory.strategy == Strategy.NONE:
             # Conflict at R but not at R * margin cannot happen for the same
             # velocity; keep flying what we fly.

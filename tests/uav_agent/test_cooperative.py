@@ -1,8 +1,9 @@
 """The cooperative method: reciprocal cones with UAVs that broadcast category B6.
 
 The head-on half manoeuvre, full responsibility towards non-cooperative intruders, the
-held advisory re-tested against the mirrored change, the emitter category on the air,
-determinism; and one in-process head-on flight.
+advisory steered every tick from the direct course (a UAV kept off course keeps closing
+on its goal; an intruder that does not take its share is cleared alone), the emitter
+category on the air, determinism; and one in-process head-on flight.
 """
 
 from __future__ import annotations
@@ -87,12 +88,43 @@ def test_non_cooperative_intruders_get_full_responsibility() -> None:
     assert miss_m(p_rel, np.array(HEAD_ON.v_mps) - paper.v_new_mps) >= R_M * CONFIG.margin - 1.0
 
 
+def test_hybrid_apex_right_leg_reciprocal_left_leg_the_papers() -> None:
+    """The hybrid cone's right leg lies on the reciprocal cone's (apex: the mean velocity)
+    and its left leg on the paper cone's (apex: the intruder's velocity)."""
+    reach = R_M * CONFIG.margin
+    coop = CooperativeResolver(CONFIG)
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        p_int = rng.uniform(-8000.0, 8000.0, 2)
+        if np.hypot(*p_int) <= reach:
+            continue
+        v_int = rng.uniform(-40.0, 40.0, 2)
+        intr = IntruderSet.of([Intruder(0x7, tuple(p_int), tuple(v_int), 120.0, 0.0)])
+        apex = np.array(coop.hybrid_set(intr, OWN_P, OWN_V, {0x7}).intruders[0].v_mps)
+        dist = float(np.hypot(*p_int))
+        a = math.asin(reach / dist)
+        u = p_int / dist
+        left = np.array(
+            [u[0] * math.cos(a) - u[1] * math.sin(a), u[0] * math.sin(a) + u[1] * math.cos(a)]
+        )
+        right = np.array(
+            [u[0] * math.cos(a) + u[1] * math.sin(a), -u[0] * math.sin(a) + u[1] * math.cos(a)]
+        )
+        mean = 0.5 * (OWN_V + v_int)
+
+        def cross(x: np.ndarray, y: np.ndarray) -> float:
+            return float(x[0] * y[1] - x[1] * y[0])
+
+        assert cross(apex - mean, right) == pytest.approx(0.0, abs=1e-9)
+        assert cross(apex - v_int, left) == pytest.approx(0.0, abs=1e-9)
+
+
 def test_mixed_crowd_reciprocal_only_with_the_cooperating_one() -> None:
     scripted = Intruder(0x000003, (9000.0, -4000.0), (-36.0, 16.0), 120.0, 0.0)
     intr = IntruderSet.of([HEAD_ON, scripted])
     coop = CooperativeResolver(CONFIG)
-    shared = coop.reciprocal_set(intr, OWN_V, frozenset({HEAD_ON.icao}))
-    assert shared.intruders[0].v_mps == (0.0, 0.0)  # the mean of (40, 0) and (-40, 0)
+    shared = coop.hybrid_set(intr, OWN_P, OWN_V, frozenset({HEAD_ON.icao}))
+    assert shared.intruders[0].v_mps != HEAD_ON.v_mps
     assert shared.intruders[1] == scripted
     conflicts = (*CONFLICT, ConflictInfo(scripted.icao, 120.0, 0.0, False))
     adv = coop.resolve(
@@ -103,16 +135,6 @@ def test_mixed_crowd_reciprocal_only_with_the_cooperating_one() -> None:
     p_rel = np.array(scripted.p_m) - OWN_P
     w = np.asarray(adv.v_new_mps)
     assert miss_m(p_rel, np.array(scripted.v_mps) - w) >= R_M * CONFIG.margin - 1.0
-
-
-def test_retest_set_is_the_mirrored_rest_of_the_change() -> None:
-    coop = CooperativeResolver(CONFIG)
-    intr = IntruderSet.of([HEAD_ON])
-    v_held = np.array([39.0, -8.0])
-    v_own = np.array([39.5, -4.0])  # halfway through the turn
-    mirrored = coop.retest_set(intr, v_own, v_held, frozenset({HEAD_ON.icao}))
-    assert mirrored.intruders[0].v_mps == pytest.approx((-40.0 + 0.5, 4.0))
-    assert coop.retest_set(intr, v_own, v_held, frozenset()) is intr
 
 
 def _guidance(method: ResolutionMethod) -> Guidance:
@@ -127,24 +149,28 @@ def _guidance(method: ResolutionMethod) -> Guidance:
     return Guidance(cfg, cruise_speed_mps=40.0)
 
 
-def test_held_advisory_is_not_re_resolved_while_both_are_turning() -> None:
-    """Both UAVs half-way through their turns: the cooperative guidance holds its
-    advisory; against the same intruder without cooperation the advisory is redone."""
-    goal = (20_000.0, 0.0)
+def test_steered_every_tick_from_the_direct_course() -> None:
+    """The advisory is solved again at every tick from the direct-to-goal velocity: once
+    the own has flown past the intruder's reach the command is the direct course again,
+    and the box is centred on the goal bearing of that tick, not on the first advisory."""
     g = _guidance(ResolutionMethod.COOPERATIVE)
+    assert g.config.method is ResolutionMethod.COOPERATIVE
     coop = frozenset({HEAD_ON.icao})
+    goal = (20_000.0, 0.0)
     d0 = g.decide(0.0, (0.0, 0.0), (40.0, 0.0), 120.0, 0.0, goal, [HEAD_ON], cooperative=coop)
-    assert d0.advisory is not None and d0.advisory.strategy is Strategy.HEADING
-    h = d0.advisory.dheading_rad
-    # 1 s later, each has turned a third of the way (mirror images of each other)
-    v_own = (40.0 * math.cos(h / 3), -40.0 * math.sin(h / 3))
-    other = Intruder(HEAD_ON.icao, (9920.0, 0.0), (-v_own[0], -v_own[1]), 120.0, 0.0)
-    d1 = g.decide(1.0, (40.0, 0.0), v_own, 120.0, 0.0, goal, [other], cooperative=coop)
-    assert d1.advisory is None and d1.mode == "resolving"
-    assert d1.v_cmd_mps == d0.v_cmd_mps
-    # the same tick seen as a non-cooperative intruder: the held advisory is too small
-    d2 = g.decide(1.0, (40.0, 0.0), v_own, 120.0, 0.0, goal, [other], cooperative=frozenset())
-    assert d2.advisory is not None
+    assert d0.advisory is not None and d0.mode == "resolving"
+    # 1 s later with the goal moved 10 km north of the own course: the new command is
+    # within the box around the new goal bearing (the held advisory would be 45+ deg off)
+    goal_north = (10_000.0, 10_000.0)
+    other = Intruder(HEAD_ON.icao, (9960.0, 0.0), (-40.0, 0.0), 120.0, 0.0)
+    d1 = g.decide(1.0, (40.0, 0.0), d0.v_cmd_mps, 120.0, 0.0, goal_north, [other], cooperative=coop)
+    bearing = math.atan2(goal_north[0] - 40.0, goal_north[1])
+    heading = math.atan2(d1.v_cmd_mps[0], d1.v_cmd_mps[1])
+    assert abs(heading - bearing) <= math.radians(45.0) + 1e-9
+    assert d1.advisory is None  # the same intruder: no new resolution event
+    # the intruder gone: back to the direct course once the hold has passed
+    d2 = g.decide(20.0, (800.0, 0.0), d1.v_cmd_mps, 120.0, 0.0, goal, [], cooperative=coop)
+    assert d2.resumed and d2.v_cmd_mps == pytest.approx((40.0, 0.0))
 
 
 def test_deterministic() -> None:
@@ -222,25 +248,22 @@ def test_head_on_flight_half_manoeuvre_each() -> None:
     assert R_M < min_sep < 1.05 * R_M * scenario.resolution.margin
 
 
-def test_an_intruder_that_did_not_take_its_share_gets_full_responsibility() -> None:
-    """Own has flown its half of the manoeuvre, the other UAV has not turned: the
-    conflict is back, the next advisory clears it alone and the reciprocity with that
-    intruder ends until the resume."""
-    goal = (20_000.0, 0.0)
+def test_an_intruder_that_does_not_take_its_share_is_cleared_alone() -> None:
+    """The other UAV broadcasts B6 but flies straight on. Steered tick by tick (the own
+    velocity following the command), the reciprocal apex moves with the own velocity, and
+    where the command settles the own clears the intruder's whole cone alone."""
     g = _guidance(ResolutionMethod.COOPERATIVE)
     coop = frozenset({HEAD_ON.icao})
-    d0 = g.decide(0.0, (0.0, 0.0), (40.0, 0.0), 120.0, 0.0, goal, [HEAD_ON], cooperative=coop)
-    assert d0.advisory is not None
-    w0 = d0.v_cmd_mps
-    p_own = (5.0 * w0[0], 5.0 * w0[1])
-    straight = Intruder(HEAD_ON.icao, (9800.0, 0.0), HEAD_ON.v_mps, 120.0, 0.0)
-    d1 = g.decide(5.0, p_own, w0, 120.0, 0.0, goal, [straight], cooperative=coop)
-    assert d1.advisory is not None  # re-resolved (escalated)
-    p_rel = np.array(straight.p_m) - np.array(p_own)
-    w1 = np.array(d1.v_cmd_mps)
-    assert miss_m(p_rel, np.array(straight.v_mps) - w1) >= R_M * 1.1 - 1.0
-    # held from now on against the intruder's own velocity: no further advisory
-    p2 = (p_own[0] + w1[0], p_own[1] + w1[1])
-    later = Intruder(HEAD_ON.icao, (9760.0, 0.0), HEAD_ON.v_mps, 120.0, 0.0)
-    d2 = g.decide(6.0, p2, tuple(w1), 120.0, 0.0, goal, [later], cooperative=coop)
-    assert d2.advisory is None and d2.mode == "resolving"
+    goal = (20_000.0, 0.0)
+    p_own, v_own = (0.0, 0.0), (40.0, 0.0)
+    halves = []
+    for tick in range(40):  # 20 s at 0.5 s: the intruder 1.6 km closer
+        t_s = 0.5 * tick
+        other = Intruder(HEAD_ON.icao, (10_000.0 - 20.0 * tick, 0.0), (-40.0, 0.0), 120.0, 0.0)
+        d = g.decide(t_s, p_own, v_own, 120.0, 0.0, goal, [other], cooperative=coop)
+        halves.append(math.atan2(-d.v_cmd_mps[1], d.v_cmd_mps[0]))
+        v_own = d.v_cmd_mps
+        p_own = (p_own[0] + 0.5 * v_own[0], p_own[1] + 0.5 * v_own[1])
+    assert halves[0] < halves[-1]  # the turn grew from the half towards the whole
+    p_rel = np.array(other.p_m) - np.array(p_own)
+    assert miss_m(p_rel, np.array(other.v_mps) - np.array(v_own)) >= R_M * 1.1 - 1.0

@@ -11,7 +11,7 @@ is the base case: it returns the command unchanged, which switches avoidance off
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Sequence, Set
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Protocol, runtime_checkable
@@ -206,7 +206,7 @@ class Releasing(Protocol):
 
 @runtime_checkable
 class Steering(Protocol):
-    """A method that is recomputed every tick while it is engaged (ORCA).
+    """A method that is recomputed every tick while it is engaged (ORCA, cooperative).
 
     It steers from the own velocity now towards a preferred velocity; the guidance calls
     :meth:`steer` at every tick of a resolution instead of holding one advisory.
@@ -218,12 +218,18 @@ class Steering(Protocol):
         v_own_mps: FloatArray,
         v_pref_mps: FloatArray,
         intruders: IntruderSet,
+        *,
+        cooperative: Set[int] = frozenset(),
+        v_prev_mps: FloatArray | None = None,
     ) -> Advisory:
         """The velocity to fly now, for own at ``p_own_m`` flying ``v_own_mps`` (2,).
 
         ``v_pref_mps`` is where it wants to go (the direct-to-goal velocity), which is
         also the centre of the manoeuvre box; ``intruders`` are the neighbours to avoid
-        (the caller leaves out the vertically separated ones).
+        (the caller leaves out the vertically separated ones); ``cooperative`` the ones
+        known to run the cooperative method (a method that cannot tell, or assumes
+        everyone shares, ignores it); ``v_prev_mps`` the command of the previous tick of
+        this resolution (None at its start), for a method with hysteresis.
         """
         ...
 

@@ -1,49 +1,48 @@
-"""A cooperative variant of the paper's method: reciprocal cones with the UAVs that share it.
+"""A cooperative variant of the paper's method: reciprocal cones, steered every tick.
 
-The paper's method resolves every conflict as if the other aircraft held its course, so
-when two UAVs that both run it meet, each one takes the whole manoeuvre: twice what is
-needed, and in a crowd every UAV's over-reaction becomes the next UAV's conflict. The
-cooperative method keeps the paper's detector, its cones and its priority (speed ->
-heading -> compound, escalation, prefer-right); what changes is where the cone of a
-cooperating intruder has its apex:
+The paper's method resolves every conflict as if the other aircraft held its course, and
+holds its advisory, fixed in space, until the conflict is over. Both fail in a crowd:
+when two UAVs that both run it meet, each one takes the whole manoeuvre (twice what is
+needed), every UAV's over-reaction becomes the next UAV's conflict, and an advisory held
+for minutes among many intruders flies a UAV away from its goal. The cooperative method
+keeps the paper's cones, its exact solution and its priority (speed -> heading ->
+compound, prefer-right) and changes two things:
 
-* an intruder that broadcasts the emitter category of a UAV running this method
-  (:data:`UAV_EMITTER`, ADS-B category B6 "unmanned aerial vehicle" in its identification
-  message) is assumed to take its share of the manoeuvre: its cone's apex is moved from
-  ``v_int`` to ``v_int + share * (v_own - v_int)`` (``share`` = 1/2: the mean velocity, the
-  reciprocal velocity obstacle of van den Berg et al. 2008). A velocity w clears that cone
-  exactly when the relative velocity ``(w - v_own) / share + v_own - v_int`` clears the
-  paper's cone, i.e. when the intruder's mirror change (``(1 - share) / share`` times
-  ours, opposite) completes the separation;
-* every other intruder (scripted traffic, manned aircraft, a UAV whose identification has
-  not been heard yet) gets the paper's cone: full responsibility;
-* the apex uses the own *flown* velocity, so re-resolving while the own turn is under way
-  keeps the same split;
-* consistency while the manoeuvre builds up: the guidance re-tests a held advisory w
-  against the intruders as they will be once they have mirrored the rest of the own
-  change, ``v_int - (1 - share) / share * (w - v_own)`` (:meth:`CooperativeResolver.retest_set`);
-  both UAVs turn at the same rate, so the test stays clear while both are still turning,
-  and a held advisory is not re-resolved (and escalated) every tick;
-* a cooperating intruder whose conflict comes back during the resolution did not take
-  its share (it was busy with others, or resolved differently): the guidance takes it out
-  of ``cooperative`` until the resume, so the next advisory clears its paper cone alone.
-  Without this rule each re-resolution again expects half of the rest from the other
-  UAV, which is already content, and the advisories creep up by halves, escalating.
+* **Reciprocal cones.** An intruder that broadcasts the emitter category of a UAV running
+  this method (:data:`UAV_EMITTER`, ADS-B category B6 "unmanned aerial vehicle" in its
+  identification message) is assumed to take its share of the manoeuvre: its cone's apex
+  is moved from ``v_int`` to ``v_int + share * (v_own - v_int)`` (``share`` = 1/2: the mean
+  velocity, the reciprocal velocity obstacle of van den Berg et al. 2008), with ``v_own``
+  the own *flown* velocity. Every other intruder (scripted traffic, manned aircraft, a UAV
+  whose identification has not been heard yet) gets the paper's cone: full responsibility.
+* **Steered, not held** (a :class:`~uav_agent.resolution.base.Steering` method, like
+  ORCA). While a resolution is engaged, the advisory is solved again at every tick from
+  the direct-to-goal velocity, against the whole cones (radius ``R * margin``) of every
+  intruder that could come within reach during the look-ahead. The manoeuvre box is
+  always centred on the current goal bearing, so a UAV kept off its course for minutes
+  flies a spiral that still closes on its goal, and it takes back each part of its
+  manoeuvre as soon as the cones let it.
 
-Prefer-right makes both UAVs of a head-on turn right (the right-of-way rule), so they
-never pick the same side of the reciprocal cone.
+Steering needs the reciprocity: with full responsibility both UAVs of a pair turn away,
+see the direct course clear at the next tick, turn back, and oscillate into each other
+(the classic velocity-obstacle oscillation that reciprocal velocity obstacles were made
+for). With the apex at the mean velocity each UAV's tick-by-tick solution is the half
+that the other's completes. Prefer-right makes both UAVs of a head-on turn right (the
+right-of-way rule), so they never pick the same side of the reciprocal cone.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence, Set
 from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
 
+from uav_agent import vo
 from uav_agent.detection import ConflictInfo, IntruderSet
-from uav_agent.resolution.base import Advisory, ResolverConfig, Strategy
+from uav_agent.resolution.base import Advisory, ResolverConfig, Strategy, make_advisory
 from uav_agent.resolution.paper import PaperResolver
 
 __all__ = ["SHARE", "UAV_EMITTER", "CooperativeResolver", "cooperating"]
@@ -64,11 +63,14 @@ def cooperating(emitters: dict[int, tuple[int, int] | None]) -> frozenset[int]:
 
 
 class CooperativeResolver:
-    """The paper's method on reciprocal cones for cooperating intruders (module docstring).
+    """The paper's method on hybrid reciprocal cones for cooperating intruders, steered
+    every tick (module docstring).
 
-    Stateless between calls, like :class:`~uav_agent.resolution.paper.PaperResolver`.
+    Stateless between calls, like :class:`~uav_agent.resolution.paper.PaperResolver`:
+    the guidance drives it as a :class:`~uav_agent.resolution.base.Steering` method
+    (:meth:`steer` at every tick of a resolution, with the previous tick's command).
     Without ``cooperative`` (the plain :class:`~uav_agent.resolution.base.Resolver`
-    protocol call) it is the paper's method.
+    protocol call) one call is the paper's advisory.
 
     Raises:
         ValueError: at construction, a parameter of ``config`` out of its range.
@@ -81,46 +83,54 @@ class CooperativeResolver:
         self.share = share
         self._paper = PaperResolver(config)
 
-    def reciprocal_set(
-        self, intruders: IntruderSet, v_own_mps: FloatArray, cooperative: Set[int]
-    ) -> IntruderSet:
-        """``intruders`` with each cooperating one's velocity moved to the reciprocal apex."""
-        if not cooperative:
-            return intruders
-        vx, vy = float(v_own_mps[0]), float(v_own_mps[1])
-        s = self.share
-        return IntruderSet.of(
-            [
-                replace(
-                    i,
-                    v_mps=(i.v_mps[0] + s * (vx - i.v_mps[0]), i.v_mps[1] + s * (vy - i.v_mps[1])),
-                )
-                if i.icao in cooperative
-                else i
-                for i in intruders.intruders
-            ]
-        )
-
-    def retest_set(
+    def hybrid_set(
         self,
         intruders: IntruderSet,
+        p_own_m: FloatArray,
         v_own_mps: FloatArray,
-        v_held_mps: FloatArray,
         cooperative: Set[int],
     ) -> IntruderSet:
-        """``intruders`` as they will be once the cooperating ones mirrored the rest of the
-        own change from ``v_own_mps`` to the held advisory ``v_held_mps``."""
+        """``intruders`` with each cooperating one's velocity moved to its hybrid apex.
+
+        The hybrid reciprocal cone (Snape et al. 2011, "The hybrid reciprocal velocity
+        obstacle") of a cooperating intruder has the reciprocal cone's right leg (apex
+        ``v_int + share * (v_own - v_int)``) and the paper cone's left leg (apex
+        ``v_int``), both cones of radius ``R * margin``: passing the intruder on the right
+        of the line of sight costs the own ``share`` of the manoeuvre, passing on the left
+        the whole. Its apex is where the lines of those two legs meet. "Right of the line
+        of sight" is the same side for both UAVs of a pair (a half-turn of the plane keeps
+        sides), so two cooperating UAVs agree on the side they share, and a right turn
+        head-on is the cheap one for both (the rules of the air). Inside ``R * margin``
+        (no cone) the apex is the reciprocal one.
+        """
         if not cooperative:
             return intruders
-        k = (1.0 - self.share) / self.share
-        dx = k * (float(v_held_mps[0]) - float(v_own_mps[0]))
-        dy = k * (float(v_held_mps[1]) - float(v_own_mps[1]))
-        return IntruderSet.of(
-            [
-                replace(i, v_mps=(i.v_mps[0] - dx, i.v_mps[1] - dy)) if i.icao in cooperative else i
-                for i in intruders.intruders
-            ]
-        )
+        reach = self.config.radius_m * self.config.margin
+        ox, oy = float(p_own_m[0]), float(p_own_m[1])
+        vx, vy = float(v_own_mps[0]), float(v_own_mps[1])
+        s = self.share
+        out = []
+        for i in intruders.intruders:
+            if i.icao not in cooperative:
+                out.append(i)
+                continue
+            ax, ay = i.v_mps  # the paper's apex
+            rx, ry = ax + s * (vx - ax), ay + s * (vy - ay)  # the reciprocal apex
+            dx, dy = i.p_m[0] - ox, i.p_m[1] - oy
+            dist = math.hypot(dx, dy)
+            if dist > reach:
+                sin_a = reach / dist
+                cos_a = math.sqrt(1.0 - sin_a * sin_a)
+                ux, uy = dx / dist, dy / dist
+                # leg directions, x east and y north: left counterclockwise of the line of
+                # sight, right clockwise
+                lx, ly = ux * cos_a - uy * sin_a, ux * sin_a + uy * cos_a
+                qx, qy = ux * cos_a + uy * sin_a, -ux * sin_a + uy * cos_a
+                # r + t q = a + u l  ->  t = cross(a - r, l) / cross(q, l)
+                t = ((ax - rx) * ly - (ay - ry) * lx) / (qx * ly - qy * lx)
+                rx, ry = rx + t * qx, ry + t * qy
+            out.append(replace(i, v_mps=(rx, ry)))
+        return IntruderSet.of(out)
 
     def resolve(
         self,
@@ -133,13 +143,64 @@ class CooperativeResolver:
         v_own_mps: FloatArray | None = None,
         cooperative: Set[int] = frozenset(),
     ) -> Advisory:
-        """The paper's advisory against the reciprocal cones of the ``cooperative``
-        intruders (apex from the flown ``v_own_mps``, the command if None) and the paper's
-        cones of the rest.
+        """The paper's advisory from ``v_cmd_mps`` against the hybrid cones of the
+        ``cooperative`` intruders (apexes from the flown ``v_own_mps``, the command if
+        None) and the paper's cones of the rest.
 
         Which intruders can matter is decided on their own velocities, as the paper's
         method decides it (a reciprocal apex can be near zero in a head-on).
         """
         v_own = v_cmd_mps if v_own_mps is None else v_own_mps
-        shared = self.reciprocal_set(intruders, v_own, cooperative)
+        shared = self.hybrid_set(intruders, p_own_m, v_own, cooperative)
         return self._paper.resolve_against(p_own_m, v_cmd_mps, intruders, shared, escalate_from)
+
+    def steer(
+        self,
+        p_own_m: FloatArray,
+        v_own_mps: FloatArray,
+        v_pref_mps: FloatArray,
+        intruders: IntruderSet,
+        *,
+        cooperative: Set[int] = frozenset(),
+        v_prev_mps: FloatArray | None = None,
+    ) -> Advisory:
+        """The advisory to fly now: :meth:`resolve` from the preferred (direct-to-goal)
+        velocity ``v_pref_mps``, the apexes from the flown ``v_own_mps``.
+
+        Strategy ``none`` when the preferred velocity clears every cone at ``R * margin``.
+        Side hysteresis: a new advisory on the other side of the preferred course than
+        ``v_prev_mps`` (the previous tick's command) is taken only when ``v_prev_mps`` has
+        left the box or enters a whole cone of radius R; otherwise ``v_prev_mps`` is kept.
+        Without it a UAV between two gaps of similar cost swings 90 deg from one to the
+        other and back as the cones move, and flies through the conflict while it turns.
+        """
+        adv = self.resolve(
+            p_own_m, v_pref_mps, intruders, (), v_own_mps=v_own_mps, cooperative=cooperative
+        )
+        if v_prev_mps is None:
+            return adv
+        px, py = float(v_pref_mps[0]), float(v_pref_mps[1])
+        wx, wy = float(v_prev_mps[0]), float(v_prev_mps[1])
+        side_prev = px * wy - py * wx
+        side_new = px * float(adv.v_new_mps[1]) - py * float(adv.v_new_mps[0])
+        if side_prev * side_new >= 0.0:
+            return adv
+        cfg = self.config
+        speed_pref = math.hypot(px, py)
+        dheading = abs(math.atan2(px * wy - py * wx, px * wx + py * wy))
+        if (
+            abs(math.hypot(wx, wy) - speed_pref) > cfg.dv_max_mps + 1e-9
+            or dheading > cfg.dheading_max_rad + 1e-9
+        ):
+            return adv
+        shared = self.hybrid_set(intruders, p_own_m, v_own_mps, cooperative)
+        D = shared.p_m - np.asarray(p_own_m, dtype=np.float64)
+        conflict, _ = vo.cone_mask(D, np.array([wx, wy]) - shared.v_mps, cfg.radius_m, math.inf)
+        # the intruders that can matter, as the resolver decides it
+        speeds = np.hypot(intruders.v_mps[:, 0], intruders.v_mps[:, 1])
+        reach = cfg.radius_m * cfg.margin + (speed_pref + cfg.dv_max_mps + speeds) * cfg.lookahead_s
+        if bool((conflict & (np.hypot(D[:, 0], D[:, 1]) < reach)).any()):
+            return adv
+        p_own = np.asarray(p_own_m, dtype=np.float64)
+        v_pref = np.asarray(v_pref_mps, dtype=np.float64)
+        return make_advisory(cfg, adv.strategy, p_own, v_pref, np.array([wx, wy]), (), intruders)

@@ -63,7 +63,7 @@ method: the guidance calls :meth:`OrcaResolver.steer` at every tick of a resolut
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Sequence, Set
 from dataclasses import dataclass
 
 import numpy as np
@@ -552,8 +552,14 @@ class OrcaResolver:
         v_own_mps: FloatArray,
         v_pref_mps: FloatArray,
         intruders: IntruderSet,
+        *,
+        cooperative: Set[int] = frozenset(),
+        v_prev_mps: FloatArray | None = None,
     ) -> Advisory:
         """ORCA's velocity now, against the neighbours that could come within reach.
+
+        ``cooperative`` and ``v_prev_mps`` are not used: ORCA gives every neighbour half
+        (module docstring) and has no hysteresis.
 
         The neighbours are the intruders that could come within ``R * margin`` within the
         time horizon at the fastest allowed speed; ``conflict_indices`` are the rows of
