@@ -3,7 +3,7 @@
 The head-on half manoeuvre, full responsibility towards non-cooperative intruders, the
 advisory steered every tick from the direct course (a UAV kept off course keeps closing
 on its goal; an intruder that does not take its share is cleared alone), the emitter
-category on the air, determinism; and one in-process head-on flight.
+category on the air, determinism; and in-process flights: a head-on, and super8.
 """
 
 from __future__ import annotations
@@ -19,6 +19,9 @@ from broadcaster.frames import TransmittedState, encode_frame
 from broadcaster.geo import GeoOrigin
 from broadcaster.schedule import FrameKind
 from scenarios.assemble import agent_config
+from scenarios.campaign.spec import ChannelSpec
+from scenarios.compare import case_scenario
+from scenarios.inprocess import summarise_in_process
 from scenarios.schema import load_scenario
 from uav_agent.core import AgentCore
 from uav_agent.detection import ConflictInfo, Intruder, IntruderSet
@@ -267,3 +270,19 @@ def test_an_intruder_that_does_not_take_its_share_is_cleared_alone() -> None:
     assert halves[0] < halves[-1]  # the turn grew from the half towards the whole
     p_rel = np.array(other.p_m) - np.array(p_own)
     assert miss_m(p_rel, np.array(other.v_mps) - np.array(v_own)) >= R_M * 1.1 - 1.0
+
+
+@pytest.mark.slow
+def test_super8_held_with_every_uav_home() -> None:
+    """BlueSky's SUPER 8 (the library's super8), every UAV on the cooperative method,
+    perfect ADS-B, in process (the lockstep run's cores): no pair loses separation and
+    every UAV reaches its goal in the scenario's duration. The method as it was before it
+    was steered left one UAV 13 km short."""
+    scenario = case_scenario(
+        load_scenario("scenarios/super8.yaml"), ResolutionMethod.COOPERATIVE, ChannelSpec("perfect")
+    )
+    summary = summarise_in_process(scenario)
+    assert summary["los_count"] == 0
+    uavs = [a for a in summary["aircraft"].values() if a["kind"] == "uav"]
+    assert len(uavs) == 8 and all(a["arrived"] for a in uavs)
+    assert summary["min_separation_m"] > scenario.separation.horizontal_m
