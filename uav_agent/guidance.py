@@ -36,14 +36,14 @@ one (``uav_agent.resolution``'s protocols):
   the held command is conflict-free and `hold_s` has passed, without the
   direct-course test (as in BlueSky: a conflict of the direct course is
   detected and resolved again at the next tick);
-- a `Steering` method (ORCA, the cooperative method) is recomputed at every tick of a resolution: a
-  conflict of the direct-to-goal velocity starts it, each tick it steers from
-  the own velocity towards the direct-to-goal velocity (the preferred velocity
-  and the centre of its box) against every intruder not vertically separated
-  within the look-ahead, and it resumes when the direct course is free of every
-  cone enlarged by the margin and `hold_s` has passed. A resolution event is
-  made when it starts and whenever a new intruder comes into conflict, not at
-  every tick.
+- a `Steering` method (ORCA, the cooperative method) is recomputed at every tick
+  of a resolution: a conflict of the direct-to-goal velocity starts it, each
+  tick it steers from the own velocity towards the direct-to-goal velocity (the
+  preferred velocity and the centre of its box) against every intruder not
+  vertically separated within the look-ahead, and it resumes when the direct
+  course is free of every cone enlarged by the margin and `hold_s` has passed. A
+  resolution event is made when it starts and whenever a new intruder comes into
+  conflict, not at every tick.
 
 Why margin 1.1 by default: the minimal manoeuvre leaves exactly R at the
 closest approach, so any tracking error or the few seconds the airframe needs
@@ -187,7 +187,8 @@ class Guidance:
         The course it leaves for a resolution and comes back to is direct to
         ``goal_m`` at cruise speed, or ``v_pref_mps`` when given (a hold at the goal).
         ``cooperative``: the intruders known to run the cooperative method (used by that
-        method only: their cones are reciprocal, see :mod:`uav_agent.resolution.cooperative`).
+        method only: their cones are hybrid reciprocal ones, see
+        :mod:`uav_agent.resolution.cooperative`).
         """
         cfg = self.config
         detect = self._detector.detect
