@@ -1,4 +1,4 @@
-"""A cooperative variant of the paper's method: reciprocal cones, steered every tick.
+"""A cooperative variant of the paper's method: hybrid reciprocal cones, steered every tick.
 
 The paper's method resolves every conflict as if the other aircraft held its course, and
 holds its advisory, fixed in space, until the conflict is over. Both fail in a crowd:
@@ -8,27 +8,34 @@ for minutes among many intruders flies a UAV away from its goal. The cooperative
 keeps the paper's cones, its exact solution and its priority (speed -> heading ->
 compound, prefer-right) and changes two things:
 
-* **Reciprocal cones.** An intruder that broadcasts the emitter category of a UAV running
-  this method (:data:`UAV_EMITTER`, ADS-B category B6 "unmanned aerial vehicle" in its
-  identification message) is assumed to take its share of the manoeuvre: its cone's apex
-  is moved from ``v_int`` to ``v_int + share * (v_own - v_int)`` (``share`` = 1/2: the mean
-  velocity, the reciprocal velocity obstacle of van den Berg et al. 2008), with ``v_own``
-  the own *flown* velocity. Every other intruder (scripted traffic, manned aircraft, a UAV
-  whose identification has not been heard yet) gets the paper's cone: full responsibility.
+* **Hybrid reciprocal cones.** An intruder that broadcasts the emitter category of a UAV
+  running this method (:data:`UAV_EMITTER`, ADS-B category B6 "unmanned aerial vehicle"
+  in its identification message) is assumed to take its share of the manoeuvre when the
+  two pass each other on the right of the line of sight: its cone's right leg is the
+  reciprocal cone's (apex ``v_int + share * (v_own - v_int)``, ``share`` = 1/2, the mean
+  velocity of van den Berg et al. 2008's reciprocal velocity obstacle, with ``v_own`` the
+  own *flown* velocity) and its left leg the paper cone's (apex ``v_int``): the hybrid
+  reciprocal velocity obstacle of Snape et al. 2011, with the shared side fixed
+  (:meth:`CooperativeResolver.hybrid_set`). Every other intruder (scripted traffic,
+  manned aircraft, a UAV whose identification has not been heard yet) gets the paper's
+  cone: full responsibility.
 * **Steered, not held** (a :class:`~uav_agent.resolution.base.Steering` method, like
   ORCA). While a resolution is engaged, the advisory is solved again at every tick from
   the direct-to-goal velocity, against the whole cones (radius ``R * margin``) of every
-  intruder that could come within reach during the look-ahead. The manoeuvre box is
-  always centred on the current goal bearing, so a UAV kept off its course for minutes
-  flies a spiral that still closes on its goal, and it takes back each part of its
-  manoeuvre as soon as the cones let it.
+  intruder that could come within reach during the look-ahead, with a hysteresis against
+  switching sides (:meth:`CooperativeResolver.steer`). The manoeuvre box is always
+  centred on the current goal bearing, so a UAV kept off its course for minutes flies a
+  spiral that still closes on its goal, and it takes back each part of its manoeuvre as
+  soon as the cones let it.
 
-Steering needs the reciprocity: with full responsibility both UAVs of a pair turn away,
-see the direct course clear at the next tick, turn back, and oscillate into each other
-(the classic velocity-obstacle oscillation that reciprocal velocity obstacles were made
-for). With the apex at the mean velocity each UAV's tick-by-tick solution is the half
-that the other's completes. Prefer-right makes both UAVs of a head-on turn right (the
-right-of-way rule), so they never pick the same side of the reciprocal cone.
+Why both. Steering needs reciprocity: with full responsibility both UAVs of a pair turn
+away, see the direct course clear at the next tick, turn back, and oscillate into each
+other (the classic velocity-obstacle oscillation that reciprocal velocity obstacles were
+made for). The plain reciprocal cone still swings, because it moves with the own velocity
+and the other side becomes the nearer one; sharing one fixed side, the same for both UAVs
+of a pair, converges. Where the own velocity has settled on the command, the reciprocal
+test is the paper's test on the true relative velocity, so a partner that does not turn
+is cleared alone. The experiments behind these choices: ``docs/crowd-experiments.md``.
 """
 
 from __future__ import annotations
