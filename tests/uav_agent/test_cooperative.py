@@ -286,3 +286,23 @@ def test_super8_held_with_every_uav_home() -> None:
     uavs = [a for a in summary["aircraft"].values() if a["kind"] == "uav"]
     assert len(uavs) == 8 and all(a["arrived"] for a in uavs)
     assert summary["min_separation_m"] > scenario.separation.horizontal_m
+
+
+def test_side_hysteresis_keeps_a_clear_command_on_its_side() -> None:
+    """An intruder head-on, 600 m right of the own course: the cheapest advisory from the
+    direct course is a small left turn. A previous command on the right that is still in
+    the box and clear of the whole cone at R is kept; one that is not clear, or none, gives
+    the new advisory."""
+    coop = CooperativeResolver(CONFIG)
+    intruder = Intruder(0x000004, (10_000.0, -600.0), (-40.0, 0.0), 120.0, 0.0)
+    intr = IntruderSet.of([intruder])
+    fresh = coop.steer(OWN_P, OWN_V, OWN_V, intr)
+    assert fresh.strategy is not Strategy.NONE and fresh.v_new_mps[1] > 0.0  # left: north
+    right_40 = 40.0 * np.array([math.cos(math.radians(40.0)), -math.sin(math.radians(40.0))])
+    kept = coop.steer(OWN_P, right_40, OWN_V, intr, v_prev_mps=right_40)
+    assert np.allclose(kept.v_new_mps, right_40)
+    right_3 = 40.0 * np.array([math.cos(math.radians(3.0)), -math.sin(math.radians(3.0))])
+    p_rel = np.array(intruder.p_m) - OWN_P
+    assert miss_m(p_rel, np.array(intruder.v_mps) - right_3) < R_M  # in the cone at R
+    changed = coop.steer(OWN_P, right_3, OWN_V, intr, v_prev_mps=right_3)
+    assert changed.v_new_mps[1] > 0.0
