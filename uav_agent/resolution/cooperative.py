@@ -181,9 +181,8 @@ class CooperativeResolver:
         Without it a UAV between two gaps of similar cost swings 90 deg from one to the
         other and back as the cones move, and flies through the conflict while it turns.
         """
-        adv = self.resolve(
-            p_own_m, v_pref_mps, intruders, (), v_own_mps=v_own_mps, cooperative=cooperative
-        )
+        shared = self.hybrid_set(intruders, p_own_m, v_own_mps, cooperative)
+        adv = self._paper.resolve_against(p_own_m, v_pref_mps, intruders, shared, None)
         if v_prev_mps is None:
             return adv
         px, py = float(v_pref_mps[0]), float(v_pref_mps[1])
@@ -193,20 +192,17 @@ class CooperativeResolver:
         if side_prev * side_new >= 0.0:
             return adv
         cfg = self.config
-        speed_pref = math.hypot(px, py)
         dheading = abs(math.atan2(px * wy - py * wx, px * wx + py * wy))
         if (
-            abs(math.hypot(wx, wy) - speed_pref) > cfg.dv_max_mps + 1e-9
+            abs(math.hypot(wx, wy) - math.hypot(px, py)) > cfg.dv_max_mps + 1e-9
             or dheading > cfg.dheading_max_rad + 1e-9
         ):
             return adv
-        shared = self.hybrid_set(intruders, p_own_m, v_own_mps, cooperative)
-        D = shared.p_m - np.asarray(p_own_m, dtype=np.float64)
-        conflict, _ = vo.cone_mask(D, np.array([wx, wy]) - shared.v_mps, cfg.radius_m, math.inf)
-        # the intruders that can matter, as the resolver decides it
-        speeds = np.hypot(intruders.v_mps[:, 0], intruders.v_mps[:, 1])
-        reach = cfg.radius_m * cfg.margin + (speed_pref + cfg.dv_max_mps + speeds) * cfg.lookahead_s
-        if bool((conflict & (np.hypot(D[:, 0], D[:, 1]) < reach)).any()):
+        rows = self._paper.relevant(p_own_m, v_pref_mps, intruders)
+        D = shared.p_m[rows].reshape(-1, 2) - np.asarray(p_own_m, dtype=np.float64)
+        rel = np.array([wx, wy]) - shared.v_mps[rows].reshape(-1, 2)
+        conflict, _ = vo.cone_mask(D, rel, cfg.radius_m, math.inf)
+        if bool(conflict.any()):
             return adv
         p_own = np.asarray(p_own_m, dtype=np.float64)
         v_pref = np.asarray(v_pref_mps, dtype=np.float64)

@@ -288,6 +288,23 @@ class PaperResolver:
         """The advisory against every intruder within reach during the look-ahead."""
         return self.resolve_against(p_own_m, v_cmd_mps, intruders, intruders, escalate_from)
 
+    def relevant(
+        self, p_own_m: FloatArray, v_cmd_mps: FloatArray, intruders: IntruderSet
+    ) -> list[int]:
+        """The rows of ``intruders`` that could come within ``R * margin`` during the
+        look-ahead, the own at ``p_own_m`` flying at most ``|v_cmd_mps| + dv_max`` and each
+        intruder its own speed: the ones whose cones the method resolves against."""
+        cfg = self.config
+        p0, p1 = float(p_own_m[0]), float(p_own_m[1])
+        speed_bound = math.hypot(float(v_cmd_mps[0]), float(v_cmd_mps[1])) + cfg.dv_max_mps
+        reach = cfg.radius_m * cfg.margin
+        return [
+            k
+            for k, i in enumerate(intruders.intruders)
+            if math.hypot(i.p_m[0] - p0, i.p_m[1] - p1)
+            < reach + (speed_bound + math.hypot(*i.v_mps)) * cfg.lookahead_s
+        ]
+
     def resolve_against(
         self,
         p_own_m: FloatArray,
@@ -301,15 +318,7 @@ class PaperResolver:
         apex each is resolved against: their own velocity for this method, a shared one
         for the cooperative method)."""
         cfg = self.config
-        p0, p1 = float(p_own_m[0]), float(p_own_m[1])
-        speed_bound = math.hypot(float(v_cmd_mps[0]), float(v_cmd_mps[1])) + cfg.dv_max_mps
-        reach = cfg.radius_m * cfg.margin
-        relevant = [
-            k
-            for k, i in enumerate(intruders.intruders)
-            if math.hypot(i.p_m[0] - p0, i.p_m[1] - p1)
-            < reach + (speed_bound + math.hypot(*i.v_mps)) * cfg.lookahead_s
-        ]
+        relevant = self.relevant(p_own_m, v_cmd_mps, intruders)
         P = cones.p_m[relevant].reshape(-1, 2)
         V = cones.v_mps[relevant].reshape(-1, 2)
         p_own = np.asarray(p_own_m, dtype=np.float64)
