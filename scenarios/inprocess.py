@@ -3,7 +3,10 @@
 Every frame sent in step k is handed to every other core before step k+1, with
 its sequence number and send time: the same inputs the processes get from the
 lockstep node, so the same outputs (tests/integration checks that a run gives
-the same trajectories both ways). Used by benchmarks as a baseline without
+the same trajectories both ways). The cores' trackers come from one
+`TrackerPool`, and every core takes its frames in (`AgentCore.take_in`) before
+any core steps: their updates are applied in one batched filter step per round
+for all of them, which changes the cost, not the results. Used by benchmarks as a baseline without
 Zenoh and processes, and for parameter sweeps that would take too long as
 full runs.
 
@@ -31,6 +34,7 @@ from traffic_gen.process import TrafficParticipant, traffic_core
 from uav_agent.core import AgentCore
 from uav_agent.events import Resolution
 from uav_agent.process import AgentParticipant
+from uav_agent.tracking import TrackerPool
 
 
 @dataclass
@@ -48,7 +52,8 @@ def run_in_process(scenario: Scenario | dict[str, Any]) -> InProcessResult:
     """Fly a scenario (validated, or in its plain-dict form, which is validated here)."""
     if not isinstance(scenario, Scenario):
         scenario = scenario_from_dict(scenario)
-    agents = [AgentCore(agent_config(scenario, u.id)) for u in scenario.uavs]
+    pool = TrackerPool()
+    agents = [AgentCore(agent_config(scenario, u.id), trackers=pool) for u in scenario.uavs]
     traffic = traffic_core(traffic_config(scenario)) if scenario.intruders else None
     step_s = scenario.step_s
     radius_m = scenario.separation.horizontal_m
@@ -64,6 +69,8 @@ def run_in_process(scenario: Scenario | dict[str, Any]) -> InProcessResult:
         t_s = step * step_s
         sent: list[tuple[int, bytes, int, float, str, tuple[float, float, float]]] = []
         positions: list[tuple[str, str, float, float, float]] = []
+        for agent in agents:
+            agent.take_in(t_s)
         for agent in agents:
             out = agent.step(t_s)
             sent += [
@@ -112,8 +119,10 @@ def summarise_in_process(scenario: Scenario) -> dict[str, Any]:
     """
     keys = RunKeys(f"inprocess-{scenario.name}")
     scenario_dict = scenario_to_dict(scenario)
+    pool = TrackerPool()
+    cores = [AgentCore(agent_config(scenario, u.id), trackers=pool) for u in scenario.uavs]
     participants: list[tuple[str, Participant]] = [
-        (u.id, AgentParticipant(AgentCore(agent_config(scenario, u.id)))) for u in scenario.uavs
+        (u.id, AgentParticipant(core)) for u, core in zip(scenario.uavs, cores, strict=True)
     ]
     if scenario.intruders:
         participants.append(
@@ -125,6 +134,8 @@ def summarise_in_process(scenario: Scenario) -> dict[str, Any]:
     step = 0
     for step in range(n_steps):
         t_s = step * scenario.step_s
+        for core in cores:
+            core.take_in(t_s)
         outs = [(pid, p.tick(step, t_s)) for pid, p in participants]
         for pid, out in outs:
             if out.events:

@@ -80,7 +80,7 @@ from uav_agent.kinematics import (
 )
 from uav_agent.reception import OwnShip, PositionReport, Receiver, VelocityReport
 from uav_agent.resolution import UAV_EMITTER, ResolutionMethod, cooperating
-from uav_agent.tracking import make_tracker
+from uav_agent.tracking import TrackerPool, make_tracker
 
 __all__ = [
     "AgentConfig",
@@ -171,7 +171,16 @@ class _Heard(NamedTuple):
 
 
 class AgentCore:
-    def __init__(self, config: AgentConfig) -> None:
+    """One UAV (module docstring).
+
+    Args:
+        config: everything it is.
+        trackers: where its tracker comes from when many cores are stepped in one
+            process (the in-process driver): a pool whose trackers apply their updates
+            together (see `TrackerPool` and `take_in`); its own tracker by default.
+    """
+
+    def __init__(self, config: AgentConfig, *, trackers: TrackerPool | None = None) -> None:
         self.config = config
         self.state = UavState(
             t_s=0.0,
@@ -182,7 +191,9 @@ class AgentCore:
             track_rad=config.heading_rad,
         )
         self.receiver = Receiver(config.origin, own_icao=config.icao)
-        self.tracker = make_tracker(config.filter_name, config.track_timeout_s, owner=config.id)
+        self.tracker = (make_tracker if trackers is None else trackers.make_tracker)(
+            config.filter_name, config.track_timeout_s, owner=config.id
+        )
         self.guidance = Guidance(config.guidance, cruise_speed_mps=config.speed_mps)
         self.transponder = self._transponder(0.0)
         # The first tick on the air (module docstring): 0 unless it departs late.
@@ -199,6 +210,8 @@ class AgentCore:
         self._listening = tiles_within(*config.start_m, config.surveillance_range_m)
         self._inbox: list[_Heard] = []
         self._absorbed_events: list[Event] = []  # real time: from absorb, for the next tick
+        self._taken_in_step = -1  # the tick whose frames take_in has taken in already
+        self._intake_events: list[Event] = []  # what that intake raised, for the tick
         self._known: set[int] = set()
         self._in_conflict: dict[int, ConflictDetected] = {}
         self._next_track_record_s = 0.0
@@ -279,16 +292,34 @@ class AgentCore:
         self.tracker.flush()
 
     # ------------------------------------------------------------------ tick
-    def step(self, t_s: float) -> StepOutput:
-        """Run tick `self.step_index` at simulated time t_s; the own state moves on one step."""
+    def take_in(self, t_s: float) -> None:
+        """The start of tick `self.step_index`: depart if due, the frames due by t_s into
+        the tracker's queue. `step` does it itself when it has not been done.
+
+        For a driver that steps many cores in one process with a `TrackerPool`: it calls
+        `take_in` on every core, then `step` on every core, so the first read of a
+        tracker applies the queued updates of all of them at once. The results are
+        those of `step` alone (the order of a tick's work is unchanged).
+        """
+        if self._taken_in_step == self.step_index:
+            return
+        self._taken_in_step = self.step_index
         if not self.departed and self.step_index >= self.departure_step:
             self._depart(t_s)
-        if not self.on_air:  # not yet departed, or landed: not an aircraft
-            self.step_index += 1
-            return StepOutput(t_s, [], None, [])
+        if not self.on_air:
+            return
         events, self._absorbed_events = self._absorbed_events, []
         self._settle_rf(t_s)
         self._ingest(t_s, events)
+        self._intake_events = events
+
+    def step(self, t_s: float) -> StepOutput:
+        """Run tick `self.step_index` at simulated time t_s; the own state moves on one step."""
+        self.take_in(t_s)
+        if not self.on_air:  # not yet departed, or landed: not an aircraft
+            self.step_index += 1
+            return StepOutput(t_s, [], None, [])
+        events, self._intake_events = self._intake_events, []
         for icao in self.tracker.drop_stale(t_s):
             self.receiver.forget(icao)
             self._known.discard(icao)

@@ -83,7 +83,7 @@ string with ``int(icao_hex, 16)``. Log messages show them as 6 upper-case hex di
 from uav_agent.tracking.bank import FilterBank
 from uav_agent.tracking.batched import BatchedUkf
 from uav_agent.tracking.per_track import Track, TrackBank
-from uav_agent.tracking.tracker import Tracker, TrackView, make_tracker
+from uav_agent.tracking.tracker import Tracker, TrackerPool, TrackView, make_tracker
 from uav_agent.tracking.types import (
     BATCHED_FILTER_NAME,
     COUNTER_KEYS,
@@ -120,6 +120,7 @@ __all__ = [
     "TrackEstimate",
     "TrackView",
     "Tracker",
+    "TrackerPool",
     "TrackingConfig",
     "VelocityFix",
     "make_tracker",

@@ -42,7 +42,7 @@ from uav_agent.tracking.types import (
     vector3,
 )
 
-__all__ = ["TrackView", "Tracker", "make_tracker"]
+__all__ = ["TrackView", "Tracker", "TrackerPool", "make_tracker"]
 
 logger = logging.getLogger(__name__)
 
@@ -83,6 +83,46 @@ def make_tracker(
     return Tracker(bank, track_timeout_s, owner=owner, buffered=buffered)
 
 
+class TrackerPool:
+    """The trackers of many agents stepped in one process, their updates applied together.
+
+    A driver that steps many agent cores in one process (:mod:`scenarios.inprocess`, what
+    campaigns and benchmarks run) builds each core's tracker from one pool. The
+    "ukf-batched" trackers with the same :class:`TrackingConfig` then share one
+    :class:`~uav_agent.tracking.batched.BatchedUkf` and one queue: a read of any of them
+    applies the queued measurements of all of them, so a process with twenty agents
+    makes one bank step per round of measurements instead of twenty. A batched step
+    acts on each track's own rows only, so every tracker's results are the ones it
+    gives alone (tests check the in-process run against the distributed one, where
+    each agent has its own bank); only the cost changes. Trackers of the other filters
+    ("ukf", "ekf", "kf": one filterpy filter per track) are built as by
+    :func:`make_tracker`: they have no per-batch cost to share.
+    """
+
+    def __init__(self) -> None:
+        self._shared: dict[TrackingConfig, tuple[BatchedUkf, list[_Queued]]] = {}
+
+    def make_tracker(
+        self,
+        filter_name: FilterName | str = FilterName.UKF,
+        track_timeout_s: float = 10.0,
+        *,
+        config: TrackingConfig | None = None,
+        owner: str = "",
+    ) -> Tracker:
+        """:func:`make_tracker`'s tracker, over the pool's shared bank where there is one."""
+        name = parse_filter_name(filter_name, TRACKER_FILTER_NAMES)
+        if name is not FilterName.UKF_BATCHED:
+            return make_tracker(name, track_timeout_s, config=config, owner=owner)
+        cfg = config if config is not None else TrackingConfig()
+        if cfg not in self._shared:
+            self._shared[cfg] = (BatchedUkf(cfg), [])
+        bank, queue = self._shared[cfg]
+        tracker = Tracker(bank, track_timeout_s, owner=owner, buffered=True)
+        tracker._queue = queue
+        return tracker
+
+
 class _Pending(NamedTuple):
     slot: int
     kind: Kind
@@ -91,6 +131,42 @@ class _Pending(NamedTuple):
     R: FloatArray
     icao: int
     seq: int  # submission number, to keep last_outcome the outcome of the newest
+
+
+_Queued = tuple["Tracker", _Pending]  # a queued measurement and the tracker it is for
+
+
+def _apply(bank: FilterBank, queued: list[_Queued]) -> list[Outcome]:
+    """Apply queued measurements to ``bank``; their outcomes, in the order they came.
+
+    Round k holds the k-th queued measurement of every track, positions and velocities
+    together: one batched step per round (a track measured twice takes its
+    measurements in two rounds, in the order they came). Each measurement's outcome
+    goes into its own tracker's bookkeeping.
+    """
+    rounds: list[list[int]] = []
+    seen: dict[int, int] = {}
+    for i, (_, op) in enumerate(queued):
+        k = seen.get(op.slot, 0)
+        seen[op.slot] = k + 1
+        if k == len(rounds):
+            rounds.append([])
+        rounds[k].append(i)
+    outcomes: list[Outcome] = [Outcome.ACCEPTED] * len(queued)
+    for members in rounds:
+        ops = [queued[i][1] for i in members]
+        step_outcomes = bank.step_tracks(
+            np.array([op.slot for op in ops], dtype=np.intp),
+            np.array([op.t_s for op in ops]),
+            np.array([op.z for op in ops]),
+            np.array([op.R for op in ops]),
+            [op.kind for op in ops],
+        )
+        for i, outcome in zip(members, step_outcomes, strict=True):
+            outcomes[i] = outcome
+            tracker, op = queued[i]
+            tracker._record(op, outcome)
+    return outcomes
 
 
 class Tracker:
@@ -104,7 +180,7 @@ class Tracker:
     of an existing track only check and queue the measurement; the queue is applied at
     :meth:`flush` or at any read (:meth:`drop_stale`, :meth:`straight_states`,
     :meth:`estimates`, :attr:`counters`, :attr:`tracks`), in rounds: the k-th queued
-    measurement of every track in round k, one bank step per kind. What does not depend
+    measurement of every track in round k, one bank step per round. What does not depend
     on a filter is done at once: shape errors raise, non-finite values are counted as
     ``rejected_invalid``, a fix of an unknown aircraft starts its track (so
     ``icao in tracker`` and ``len`` are current), a velocity without a track is kept as
@@ -142,7 +218,8 @@ class Tracker:
         self._last_outcome: dict[int, Outcome] = {}
         self._last_seq: dict[int, int] = {}  # icao -> seq of the outcome in _last_outcome
         self._seq = 0
-        self._pending: list[_Pending] = []
+        # The queue of updates not yet applied; a TrackerPool's trackers share one.
+        self._queue: list[_Queued] = []
         self._velocity_hints: dict[int, VelocityFix] = {}
         self._counters: dict[str, int] = dict.fromkeys(COUNTER_KEYS, 0)
         self._position_R = self._config.position_R
@@ -152,7 +229,7 @@ class Tracker:
         return (
             f"Tracker(filter_name={str(self.filter_name)!r}, "
             f"track_timeout_s={self._track_timeout_s!r}, owner={self._owner!r}, "
-            f"tracks={len(self._slots)}, pending={len(self._pending)})"
+            f"tracks={len(self._slots)}, pending={self.pending})"
         )
 
     # ------------------------------------------------------------------ inspection
@@ -197,8 +274,8 @@ class Tracker:
 
     @property
     def pending(self) -> int:
-        """Number of queued measurements."""
-        return len(self._pending)
+        """Number of this tracker's queued measurements."""
+        return sum(1 for tracker, _ in self._queue if tracker is self)
 
     def __len__(self) -> int:
         return len(self._slots)
@@ -289,46 +366,32 @@ class Tracker:
             self._count(kind, Outcome.REJECTED_INVALID)
             log_outcome(logger, self._label(icao), kind, Outcome.REJECTED_INVALID, t_s, z=z)
             return False
-        self._pending.append(_Pending(self._slots[icao], kind, float(t_s), z, R_z, icao, self._seq))
+        op = _Pending(self._slots[icao], kind, float(t_s), z, R_z, icao, self._seq)
+        self._queue.append((self, op))
         if self._buffered:
             return True
         return self.flush()[-1] in (Outcome.ACCEPTED, Outcome.REINITIALISED)
 
     def flush(self) -> list[Outcome]:
-        """Apply the queued measurements; return their outcomes in the order they came."""
-        pending, self._pending = self._pending, []
-        if not pending:
+        """Apply the queued measurements; return this tracker's outcomes in the order they came.
+
+        A tracker of a :class:`TrackerPool` applies those of the pool's other trackers too.
+        """
+        queue = self._queue
+        if not queue:
             return []
-        # Round k holds the k-th queued measurement of every track, positions and
-        # velocities together: one batched step per round (a track measured twice in a
-        # tick takes its measurements in two rounds, in the order they came).
-        rounds: list[list[int]] = []
-        seen: dict[int, int] = {}
-        for i, op in enumerate(pending):
-            k = seen.get(op.slot, 0)
-            seen[op.slot] = k + 1
-            if k == len(rounds):
-                rounds.append([])
-            rounds[k].append(i)
-        outcomes: list[Outcome] = [Outcome.ACCEPTED] * len(pending)
-        for members in rounds:
-            ops = [pending[i] for i in members]
-            step_outcomes = self._bank.step_tracks(
-                np.array([op.slot for op in ops], dtype=np.intp),
-                np.array([op.t_s for op in ops]),
-                np.array([op.z for op in ops]),
-                np.array([op.R for op in ops]),
-                [op.kind for op in ops],
-            )
-            for i, op, outcome in zip(members, ops, step_outcomes, strict=True):
-                outcomes[i] = outcome
-                if op.seq > self._last_seq[op.icao]:
-                    self._last_outcome[op.icao] = outcome
-                    self._last_seq[op.icao] = op.seq
-                self._count(op.kind, outcome)
-                if outcome is not Outcome.ACCEPTED:
-                    self._log_outcome(op, outcome)
-        return outcomes
+        queued = queue[:]
+        queue.clear()
+        outcomes = _apply(self._bank, queued)
+        return [o for (tracker, _), o in zip(queued, outcomes, strict=True) if tracker is self]
+
+    def _record(self, op: _Pending, outcome: Outcome) -> None:
+        if op.seq > self._last_seq[op.icao]:
+            self._last_outcome[op.icao] = outcome
+            self._last_seq[op.icao] = op.seq
+        self._count(op.kind, outcome)
+        if outcome is not Outcome.ACCEPTED:
+            self._log_outcome(op, outcome)
 
     def _log_outcome(self, op: _Pending, outcome: Outcome) -> None:
         bank = self._bank
