@@ -275,10 +275,15 @@ def ct_transition_per_track(
         sin_a, cos_a = np.sin(a), np.cos(a)
         half = 0.5 * a
         straight = a == 0.0
-        with np.errstate(invalid="ignore", divide="ignore"):
+        if straight.any():
+            with np.errstate(invalid="ignore", divide="ignore"):
+                sinc_half = np.sin(half) / half
+                s = np.where(straight, dt, dt * sin_a / a)
+                c = np.where(straight, 0.0, dt * half * sinc_half * sinc_half)
+        else:  # the same values without the guard (what a step nearly always meets)
             sinc_half = np.sin(half) / half
-            s = np.where(straight, dt, dt * sin_a / a)
-            c = np.where(straight, 0.0, dt * half * sinc_half * sinc_half)
+            s = dt * sin_a / a
+            c = dt * half * sinc_half * sinc_half
     else:
         s = dt * np.sinc(a / np.pi)
         c = dt * 0.5 * a * np.sinc(a / (2.0 * np.pi)) ** 2
@@ -580,17 +585,18 @@ class BatchedUkf:
         with its kind alone gives.
         """
         m = s_all.size
-        codes = np.full(m, _ACCEPTED, dtype=np.intp)
         in_order = t_all >= self.t_s[s_all]
-        codes[~in_order] = _REJECTED_OUT_OF_ORDER
         if not in_order.all():
-            s_all, t_all = s_all[in_order], t_all[in_order]
-            z_all, R_all, columns = z_all[in_order], R_all[in_order], columns[in_order]
-        n = s_all.size
-        if n == 0:
+            codes = np.full(m, _REJECTED_OUT_OF_ORDER, dtype=np.intp)
+            codes[in_order] = self._step(
+                s_all[in_order], t_all[in_order], z_all[in_order], R_all[in_order],
+                columns[in_order],
+            )  # fmt: skip
             return codes
+        if m == 0:
+            return np.zeros(0, dtype=np.intp)
         select = _SELECT_BY_COLUMN[columns]
-        rows = np.arange(n)[:, np.newaxis]
+        rows = np.arange(m)[:, np.newaxis]
         x_prior, P_prior = ukf_predict(
             self.x[s_all], self.P[s_all], t_all - self.t_s[s_all], self.config
         )
@@ -600,7 +606,7 @@ class BatchedUkf:
         d2 = np.einsum("mi,mi->m", y, np.linalg.solve(S, y[..., np.newaxis])[..., 0])
         self.last_mahalanobis2[s_all] = d2
         rejected = d2 > self.gate_threshold
-        result = np.full(n, _ACCEPTED, dtype=np.intp)
+        result = np.full(m, _ACCEPTED, dtype=np.intp)
         if rejected.any():
             rej_slots, rej_columns = s_all[rejected], columns[rejected]
             self.rejections[rej_slots, rej_columns] += 1
@@ -622,20 +628,37 @@ class BatchedUkf:
                         x_prior[again],
                         P_prior[again],
                     )
-        accepted = ~rejected
-        if accepted.any():
-            s = s_all[accepted]
-            self.x[s], self.P[s] = _ukf_update_rows(
-                x_prior[accepted],
-                P_prior[accepted],
-                z_all[accepted],
-                R_all[accepted],
-                select[accepted],
-            )
-            self.t_s[s] = self.last_data_t_s[s] = t_all[accepted]
-            self.rejections[s, columns[accepted]] = 0
-        codes[in_order] = result
-        return codes
+            accepted = ~rejected
+            if accepted.any():
+                self._accept(
+                    s_all[accepted],
+                    t_all[accepted],
+                    x_prior[accepted],
+                    P_prior[accepted],
+                    z_all[accepted],
+                    R_all[accepted],
+                    select[accepted],
+                    columns[accepted],
+                )
+            return result
+        self._accept(s_all, t_all, x_prior, P_prior, z_all, R_all, select, columns)
+        return result
+
+    def _accept(
+        self,
+        s: IntArray,
+        t: FloatArray,
+        x_prior: FloatArray,
+        P_prior: FloatArray,
+        z: FloatArray,
+        R: FloatArray,
+        select: IntArray,
+        columns: IntArray,
+    ) -> None:
+        """The update of the tracks ``s`` whose measurements passed the gate."""
+        self.x[s], self.P[s] = _ukf_update_rows(x_prior, P_prior, z, R, select)
+        self.t_s[s] = self.last_data_t_s[s] = t
+        self.rejections[s, columns] = 0
 
     def _reinitialise(
         self,
