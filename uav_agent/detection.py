@@ -152,16 +152,21 @@ class Detector:
         if len(intruders) == 0:
             return ()
         radius = cfg.radius_m if radius_m is None else radius_m
+        if not (radius > 0.0 and math.isfinite(radius)):
+            raise ValueError(f"radius_m must be finite and > 0, got {radius!r}")
         p_own = np.asarray(p_own_m, dtype=np.float64)
         v_own = np.asarray(v_own_mps, dtype=np.float64)
         P, V = intruders.p_m, intruders.v_mps
-        found = vo.detect_many(p_own, v_own, P, V, radius_m=radius, lookahead_s=cfg.lookahead_s)
         D = P - p_own
         W = V - v_own
-        opening = found.los & (D[:, 0] * W[:, 0] + D[:, 1] * W[:, 1] >= 0.0)
-        candidate = found.conflict & ~opening
+        # The cone test alone first (detect_many's own first step, the same values): most
+        # ticks have no conflict, and then the times and angles are not needed.
+        conflict, los = vo.cone_mask(D, v_own - V, radius, cfg.lookahead_s)
+        opening = los & (D[:, 0] * W[:, 0] + D[:, 1] * W[:, 1] >= 0.0)
+        candidate = conflict & ~opening
         if not candidate.any():
             return ()
+        found = vo.detect_many(p_own, v_own, P, V, radius_m=radius, lookahead_s=cfg.lookahead_s)
         t0 = np.where(candidate, np.maximum(found.t_in_s, 0.0), 0.0)
         t1 = np.where(candidate, np.minimum(np.maximum(found.t_out_s, t0), cfg.lookahead_s), 0.0)
         dz0 = intruders.alt_m - float(alt_own_m)
