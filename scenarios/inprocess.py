@@ -3,12 +3,14 @@
 Every frame sent in step k is handed to every other core before step k+1, with
 its sequence number and send time: the same inputs the processes get from the
 lockstep node, so the same outputs (tests/integration checks that a run gives
-the same trajectories both ways). The cores' trackers come from one
-`TrackerPool`, and every core takes its frames in (`AgentCore.take_in`) before
-any core steps: their updates are applied in one batched filter step per round
-for all of them, which changes the cost, not the results. Used by benchmarks as a baseline without
+the same trajectories both ways). Used by benchmarks as a baseline without
 Zenoh and processes, and for parameter sweeps that would take too long as
 full runs.
+
+The cores' trackers come from one `TrackerPool`, and every core takes its
+frames in (`AgentCore.take_in`) before any core steps: their updates are
+applied in one batched filter step per round for all of them, which changes
+the cost, not the results.
 
 Scoring is the recorder's: only aircraft on the air at a step (with truth
 there) are compared, so a landed UAV leaves `min_separation_m`, `los_pairs`
