@@ -183,7 +183,9 @@ def test_the_cli_writes_the_report(tmp_path: Path, capsys: pytest.CaptureFixture
 
 
 def test_ctrl_c_keeps_what_is_done_and_the_same_command_goes_on(tmp_path: Path) -> None:
-    spec = _spec(tmp_path, SPEC.replace("count: 2", "count: 4"))
+    # 40 cases: enough left after the first two for the signal to find the run going
+    # even when a loaded machine wakes this test late (a case takes ~0.3 s)
+    spec = _spec(tmp_path, SPEC.replace("count: 2", "count: 10"))
     out = tmp_path / "o"
     argv = [
         sys.executable,
@@ -209,12 +211,12 @@ def test_ctrl_c_keeps_what_is_done_and_the_same_command_goes_on(tmp_path: Path) 
     assert proc.returncode == 130, err
     assert "Traceback" not in err
     kept = len(read_rows(journal))
-    assert 2 <= kept < 16
+    assert 2 <= kept < 40
     done = subprocess.run(argv, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    assert len(read_rows(out / "cases.csv")) == 16
+    assert len(read_rows(out / "cases.csv")) == 40
     rows = read_rows(journal)
-    assert len(rows) == len({r["case_id"] for r in rows}) == 16  # nothing run twice
+    assert len(rows) == len({r["case_id"] for r in rows}) == 40  # nothing run twice
 
 
 @pytest.mark.slow

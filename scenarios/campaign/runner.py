@@ -219,18 +219,37 @@ def pool_executor(workers: int) -> Executor:
 
 
 def dask_executor(address: str) -> Executor:
-    """Cases on the Dask distributed cluster whose scheduler is at ``address``."""
+    """Cases on the Dask distributed cluster whose scheduler is at ``address``.
+
+    As on the pool, at most four cases per worker thread are on the cluster at a time:
+    with all of a campaign's cases submitted at once the scheduler's own work grows with
+    the queue (measured on 2 cores, where it shares them with the workers: 1,000 cases
+    took 1.65x the pool's time, 100 cases 1.26x).
+    """
 
     def run(tasks: list[CaseTask]) -> Iterator[dict[str, str]]:
         from distributed import Client, as_completed
 
         with Client(address, timeout="30s") as client:
-            futures = client.map(run_task, tasks, key=[t.case_id for t in tasks], pure=False)
+            queue = iter(tasks)
+            in_flight = 4 * max(1, sum(client.nthreads().values()))
+            pending = {
+                client.submit(run_task, t, key=t.case_id, pure=False)
+                for t in _take(queue, in_flight)
+            }
+            running = as_completed(pending)
             try:
-                for fut in as_completed(futures):
-                    yield fut.result()
+                for fut in running:
+                    pending.discard(fut)
+                    row = fut.result()
+                    fut.release()
+                    for task in _take(queue, 1):
+                        nxt = client.submit(run_task, task, key=task.case_id, pure=False)
+                        pending.add(nxt)
+                        running.add(nxt)
+                    yield row
             except BaseException:
-                client.cancel(futures)
+                client.cancel(list(pending))
                 raise
 
     return run

@@ -73,12 +73,13 @@ def test_scenario_results_are_unchanged(name: str, tmp_path: Path) -> None:
     ), "trajectories.csv differs from the recorded one"
 
 
-@pytest.mark.parametrize("name", [*QUICK, pytest.param("ring8_dense", marks=pytest.mark.slow)])
+@pytest.mark.parametrize("name", QUICK)
 def test_the_in_process_driver_scores_a_run_as_the_distributed_one(name: str) -> None:
     """summarise_in_process gives the distributed run's summary.json byte for byte.
 
-    In process the agents' trackers share one batched bank (TrackerPool); a crowd
-    (ring8_dense: 8 agents, 7 tracks each) checks that sharing changes nothing.
+    In process the agents' trackers share one batched bank (TrackerPool), which these
+    runs check changes nothing (tests/uav_agent/test_tracker_pool.py does it for four
+    trackers with gate rejections, re-initialisations and timeouts).
     """
     from scenarios.inprocess import summarise_in_process
     from scenarios.schema import load_scenario
