@@ -183,9 +183,10 @@ def test_the_cli_writes_the_report(tmp_path: Path, capsys: pytest.CaptureFixture
 
 
 def test_ctrl_c_keeps_what_is_done_and_the_same_command_goes_on(tmp_path: Path) -> None:
-    # 40 cases: enough left after the first two for the signal to find the run going
-    # even when a loaded machine wakes this test late (a case takes ~0.3 s)
-    spec = _spec(tmp_path, SPEC.replace("count: 2", "count: 10"))
+    # 8 quick pairwise cases, then 4 of BlueSky's ring of 4 (seconds each): the signal
+    # finds the run going however late a loaded machine wakes this test
+    ring = "  - {family: super, sweep: {n: [4]}}\nmethods:"
+    spec = _spec(tmp_path, SPEC.replace("methods:", ring))
     out = tmp_path / "o"
     argv = [
         sys.executable,
@@ -211,12 +212,12 @@ def test_ctrl_c_keeps_what_is_done_and_the_same_command_goes_on(tmp_path: Path) 
     assert proc.returncode == 130, err
     assert "Traceback" not in err
     kept = len(read_rows(journal))
-    assert 2 <= kept < 40
+    assert 2 <= kept < 12
     done = subprocess.run(argv, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    assert len(read_rows(out / "cases.csv")) == 40
+    assert len(read_rows(out / "cases.csv")) == 12
     rows = read_rows(journal)
-    assert len(rows) == len({r["case_id"] for r in rows}) == 40  # nothing run twice
+    assert len(rows) == len({r["case_id"] for r in rows}) == 12  # nothing run twice
 
 
 @pytest.mark.slow
