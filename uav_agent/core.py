@@ -209,9 +209,9 @@ class AgentCore:
         self.out_of_range = 0
         self._listening = tiles_within(*config.start_m, config.surveillance_range_m)
         self._inbox: list[_Heard] = []
-        self._absorbed_events: list[Event] = []  # real time: from absorb, for the next tick
+        # what taking frames in raised (absorb between ticks, take_in), for the next tick
+        self._intake_events: list[Event] = []
         self._taken_in_step = -1  # the tick whose frames take_in has taken in already
-        self._intake_events: list[Event] = []  # what that intake raised, for the tick
         self._known: set[int] = set()
         self._in_conflict: dict[int, ConflictDetected] = {}
         self._next_track_record_s = 0.0
@@ -288,7 +288,7 @@ class AgentCore:
         """
         if not self.on_air:
             return
-        self._ingest(t_s, self._absorbed_events)
+        self._ingest(t_s, self._intake_events)
         self.tracker.flush()
 
     # ------------------------------------------------------------------ tick
@@ -308,10 +308,8 @@ class AgentCore:
             self._depart(t_s)
         if not self.on_air:
             return
-        events, self._absorbed_events = self._absorbed_events, []
         self._settle_rf(t_s)
-        self._ingest(t_s, events)
-        self._intake_events = events
+        self._ingest(t_s, self._intake_events)
 
     def step(self, t_s: float) -> StepOutput:
         """Run tick `self.step_index` at simulated time t_s; the own state moves on one step."""

@@ -66,6 +66,7 @@ import functools
 import logging
 import math
 from collections.abc import Sequence
+from contextlib import nullcontext
 from typing import Final, Literal, cast
 
 import numpy as np
@@ -275,15 +276,15 @@ def ct_transition_per_track(
         sin_a, cos_a = np.sin(a), np.cos(a)
         half = 0.5 * a
         straight = a == 0.0
-        if straight.any():
-            with np.errstate(invalid="ignore", divide="ignore"):
-                sinc_half = np.sin(half) / half
-                s = np.where(straight, dt, dt * sin_a / a)
-                c = np.where(straight, 0.0, dt * half * sinc_half * sinc_half)
-        else:  # the same values without the guard (what a step nearly always meets)
+        # the guard only where a sigma point flies straight (a step nearly never meets one)
+        any_straight = bool(straight.any())
+        with np.errstate(invalid="ignore", divide="ignore") if any_straight else nullcontext():
             sinc_half = np.sin(half) / half
             s = dt * sin_a / a
             c = dt * half * sinc_half * sinc_half
+        if any_straight:
+            s = np.where(straight, dt, s)
+            c = np.where(straight, 0.0, c)
     else:
         s = dt * np.sinc(a / np.pi)
         c = dt * 0.5 * a * np.sinc(a / (2.0 * np.pi)) ** 2
