@@ -306,3 +306,28 @@ def test_side_hysteresis_keeps_a_clear_command_on_its_side() -> None:
     assert miss_m(p_rel, np.array(intruder.v_mps) - right_3) < R_M  # in the cone at R
     changed = coop.steer(OWN_P, right_3, OWN_V, intr, v_prev_mps=right_3)
     assert changed.v_new_mps[1] > 0.0
+
+
+def test_infeasible_around_the_goal_turns_on_from_the_flown_velocity() -> None:
+    """When the cones close the whole box around the goal bearing, the paper's box around
+    the flown velocity is tried: a UAV already turned 50 deg right keeps turning right to a
+    heading that clears the cone (outside the goal box), instead of the maximin inside it."""
+    coop = CooperativeResolver(CONFIG)
+    # a stationary non-cooperative aircraft 1.3 km north: its cone (R x margin = 1.1 km)
+    # covers every heading within 57.8 deg of north, so the whole box around north
+    block = IntruderSet.of([Intruder(0x000009, (0.0, 1300.0), (0.0, 0.0), 120.0, 0.0)])
+    v_pref = np.array([0.0, 30.0])  # the goal is north
+    goal_box = PaperResolver(CONFIG).resolve_against(OWN_P, v_pref, block, block, None)
+    assert goal_box.strategy is Strategy.INFEASIBLE
+    h = math.radians(50.0)
+    v_own = 30.0 * np.array([math.sin(h), math.cos(h)])  # flown: 50 deg, inside the cone
+    adv = coop.steer(OWN_P, v_own, v_pref, block, v_prev_mps=v_own)
+    assert adv.strategy is Strategy.HEADING
+    w = np.asarray(adv.v_new_mps)
+    heading = math.degrees(math.atan2(w[0], w[1]))
+    edge = math.degrees(math.asin(R_M * CONFIG.margin / 1300.0))  # the cone's right leg
+    assert edge - 1e-6 <= heading <= 50.0 + 45.0  # clear of the cone, in the paper's box
+    assert miss_m(np.array([0.0, 1300.0]), -w) >= R_M * CONFIG.margin - 1.0
+    # flown on the goal bearing, the two boxes are the same: the maximin stands
+    stuck = coop.steer(OWN_P, v_pref, v_pref, block, v_prev_mps=v_pref)
+    assert stuck.strategy is Strategy.INFEASIBLE

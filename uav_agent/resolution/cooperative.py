@@ -26,7 +26,11 @@ compound, prefer-right) and changes two things:
   switching sides (:meth:`CooperativeResolver.steer`). The manoeuvre box is always
   centred on the current goal bearing, so a UAV kept off its course for minutes flies a
   spiral that still closes on its goal, and it takes back each part of its manoeuvre as
-  soon as the cones let it.
+  soon as the cones let it. When no velocity of that box clears every cone, the paper's
+  own box is tried, around the flown velocity (the paper resolves from the velocity being
+  flown): a UAV that the crowd has already turned away keeps turning away, up to
+  ``dheading_max`` from its present course, instead of flying the least bad velocity of
+  the box around its goal bearing.
 
 Why both. Steering needs reciprocity: with full responsibility both UAVs of a pair turn
 away, see the direct course clear at the next tick, turn back, and oscillate into each
@@ -180,8 +184,38 @@ class CooperativeResolver:
         left the box or enters a whole cone of radius R; otherwise ``v_prev_mps`` is kept.
         Without it a UAV between two gaps of similar cost swings 90 deg from one to the
         other and back as the cones move, and flies through the conflict while it turns.
+
+        Infeasible around the goal: when no velocity of the box around ``v_pref_mps``
+        clears every cone (strategy ``infeasible``), the paper's own box is tried, around
+        the flown velocity ``v_own_mps`` (the paper resolves from the velocity being
+        flown, so its advisories may take a UAV further than ``dheading_max`` from its
+        goal bearing). A manoeuvre there that clears every cone (speed, heading or
+        compound) is flown; otherwise the maximin of the box around the goal. In a
+        converging crowd the cones close the whole box around the goal bearing for
+        minutes, and this is what lets a UAV keep turning away instead of holding on to
+        the least bad velocity inside it.
         """
         shared = self.hybrid_set(intruders, p_own_m, v_own_mps, cooperative)
+        adv = self._steer_goal_box(p_own_m, v_pref_mps, intruders, shared, v_prev_mps)
+        if adv.strategy is not Strategy.INFEASIBLE:
+            return adv
+        around_own = self._paper.resolve_against(
+            p_own_m, np.asarray(v_own_mps, dtype=np.float64), intruders, shared, None
+        )
+        if around_own.strategy in (Strategy.SPEED, Strategy.HEADING, Strategy.COMPOUND):
+            return around_own
+        return adv
+
+    def _steer_goal_box(
+        self,
+        p_own_m: FloatArray,
+        v_pref_mps: FloatArray,
+        intruders: IntruderSet,
+        shared: IntruderSet,
+        v_prev_mps: FloatArray | None,
+    ) -> Advisory:
+        """:meth:`steer` in the box around ``v_pref_mps``, with the side hysteresis
+        (``shared``: the intruders with their hybrid apexes)."""
         adv = self._paper.resolve_against(p_own_m, v_pref_mps, intruders, shared, None)
         if v_prev_mps is None:
             return adv
