@@ -1,4 +1,5 @@
-"""Per-call cost of the baseline resolutions (MVP, ORCA) against the paper's method.
+"""Per-call cost of the baseline resolutions (MVP, ORCA) and the cooperative method
+against the paper's method.
 
     python bench/bench_methods.py [--intruders 20] [--geometries 50] [--repeat 5] [--seed 3]
 
@@ -11,13 +12,17 @@ one call of each:
   heading, compound priority; the manoeuvre box);
 * mvp: ``uav_agent.resolution.mvp.mvp_resolve`` (combined mode, same box and radius, look-ahead);
 * orca: ``uav_agent.resolution.orca.orca_velocity`` (preferred velocity = current, tau = look-ahead,
-  same box).
+  same box);
+* cooperative: ``CooperativeResolver.steer`` as the guidance calls it at every tick of a
+  resolution (every intruder cooperating, preferred and previous velocity = current; a
+  tick whose box around the goal is closed solves a second time, around the flown velocity).
 
 Each figure is the best of ``--repeat`` passes over all geometries (the methods taking
 turns, so that a change in machine load hits all of them); BLAS is held to one thread.
 ``--json`` writes one figure per baseline: its microseconds per call, the paper method's as
 the baseline, and the ratio baseline / paper (target: no dearer than the paper's method).
-Exit status 1 if a baseline is dearer.
+Exit status 1 if a baseline is dearer. The cooperative method is the paper's solution on
+other cones, so it has no such target: its figure is printed, not judged.
 """
 
 from __future__ import annotations
@@ -39,7 +44,8 @@ from pathlib import Path
 
 import numpy as np  # after the BLAS thread settings above: read when numpy loads
 
-from uav_agent.resolution import resolve
+from uav_agent.detection import Intruder, IntruderSet
+from uav_agent.resolution import CooperativeResolver, ResolverConfig, resolve
 from uav_agent.resolution.mvp import MvpMode, detect_state_based, mvp_resolve
 from uav_agent.resolution.orca import orca_velocity
 
@@ -132,10 +138,35 @@ def call_orca(g: Geometry) -> object:
     )
 
 
+COOPERATIVE = CooperativeResolver(
+    ResolverConfig(
+        radius_m=RADIUS_M,
+        lookahead_s=LOOKAHEAD_S,
+        dv_max_mps=DV_MAX_MPS,
+        dheading_max_rad=DHEADING_MAX_RAD,
+        margin=MARGIN,
+    )
+)
+
+
+def call_cooperative(g: Geometry) -> object:
+    intruders = IntruderSet.of(
+        [
+            Intruder(0x100 + k, (float(p[0]), float(p[1])), (float(v[0]), float(v[1])), 0.0, 0.0)
+            for k, (p, v) in enumerate(zip(g.p_int, g.v_int, strict=True))
+        ]
+    )
+    cooperating = frozenset(i.icao for i in intruders.intruders)
+    return COOPERATIVE.steer(
+        g.p_own, g.v_own, g.v_own, intruders, cooperative=cooperating, v_prev_mps=g.v_own
+    )
+
+
 METHODS: dict[str, Callable[[Geometry], object]] = {
     "paper": call_paper,
     "mvp": call_mvp,
     "orca": call_orca,
+    "cooperative": call_cooperative,
 }
 
 
@@ -188,10 +219,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     print()
     best = time_methods(geometries, args.repeat)
     paper_us = best["paper"] * 1e6
-    print("| method | us/call | ratio to paper |")
-    print("|--------|--------:|---------------:|")
+    print("| method      | us/call | ratio to paper |")
+    print("|-------------|--------:|---------------:|")
     for name, sec in best.items():
-        print(f"| {name:<6} | {sec * 1e6:7.1f} | {sec * 1e6 / paper_us:14.3f} |")
+        print(f"| {name:<11} | {sec * 1e6:7.1f} | {sec * 1e6 / paper_us:14.3f} |")
     print()
     print(f"# load average {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end")
     figures = []
