@@ -190,7 +190,8 @@ class CooperativeResolver:
         the flown velocity ``v_own_mps`` (the paper resolves from the velocity being
         flown, so its advisories may take a UAV further than ``dheading_max`` from its
         goal bearing). A manoeuvre there that clears every cone (speed, heading or
-        compound) is flown; otherwise the maximin of the box around the goal. In a
+        compound) is flown, its ``dv_mps`` and ``dheading_rad`` relative to the flown
+        velocity; otherwise the maximin of the box around the goal. In a
         converging crowd the cones close the whole box around the goal bearing for
         minutes, and this is what lets a UAV keep turning away instead of holding on to
         the least bad velocity inside it.
