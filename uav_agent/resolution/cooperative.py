@@ -200,9 +200,7 @@ class CooperativeResolver:
         adv = self._steer_goal_box(p_own_m, v_pref_mps, intruders, shared, v_prev_mps)
         if adv.strategy is not Strategy.INFEASIBLE:
             return adv
-        around_own = self._paper.resolve_against(
-            p_own_m, np.asarray(v_own_mps, dtype=np.float64), intruders, shared, None
-        )
+        around_own = self._paper.resolve_against(p_own_m, v_own_mps, intruders, shared, None)
         if around_own.strategy in (Strategy.SPEED, Strategy.HEADING, Strategy.COMPOUND):
             return around_own
         return adv
