@@ -217,7 +217,15 @@ def make_config(
 ) -> zenoh.Config:
     """A zenoh.Config; `lease_s` shortens the link lease (default 10 s) so that a
     frozen process loses its links, and so its liveliness tokens, that fast."""
-    conf = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    if config_file:
+        conf = zenoh.Config.from_file(config_file)
+    else:
+        conf = zenoh.Config()
+        # Zenoh's shared-memory transport (on by default) gives a process a 16 MiB pool,
+        # resident, once it publishes a message above its threshold, and every process
+        # it sends to maps that pool too. The fleet's messages are a few hundred bytes
+        # at most; the pools were a fifth of an agent's memory (BENCHMARKS.md).
+        conf.insert_json5("transport/shared_memory/enabled", "false")
     if lease_s is not None:
         conf.insert_json5("transport/link/tx/lease", json.dumps(int(lease_s * 1000)))
         conf.insert_json5("transport/link/tx/keep_alive", "4")
