@@ -37,10 +37,9 @@ def test_the_config_switches_shared_memory_off_unless_a_file_is_given(tmp_path: 
     assert make_config(mode="client").get_json("transport/shared_memory/enabled") == "false"
     assert zenoh.Config().get_json("transport/shared_memory/enabled") == "true"  # Zenoh's
     own = tmp_path / "zenoh.json5"
-    own.write_text('{ transport: { shared_memory: { enabled: true } } }')
-    assert make_config(config_file=str(own)).get_json("transport/shared_memory/enabled") == (
-        "true"
-    )
+    own.write_text("{ transport: { shared_memory: { enabled: true } } }")
+    from_file = make_config(config_file=str(own))
+    assert from_file.get_json("transport/shared_memory/enabled") == "true"
 
 
 @pytest.mark.skipif(not STATUS.exists(), reason="needs Linux /proc")
