@@ -216,15 +216,17 @@ def make_config(
     lease_s: float | None = None,
 ) -> zenoh.Config:
     """A zenoh.Config; `lease_s` shortens the link lease (default 10 s) so that a
-    frozen process loses its links, and so its liveliness tokens, that fast."""
+    frozen process loses its links, and so its liveliness tokens, that fast. Without
+    `config_file`, Zenoh's shared-memory transport is off; a file's settings are its own."""
     if config_file:
         conf = zenoh.Config.from_file(config_file)
     else:
         conf = zenoh.Config()
         # Zenoh's shared-memory transport (on by default) gives a process a 16 MiB pool,
-        # resident, once it publishes a message above its threshold, and every process
-        # it sends to maps that pool too. The fleet's messages are a few hundred bytes
-        # at most; the pools were a fifth of an agent's memory (BENCHMARKS.md).
+        # resident, once it publishes a message above 3 KiB, and every process it sends
+        # to maps that pool too. The fleet's traffic is frames of 14 bytes and small
+        # records, which gain nothing from it; the pools were a fifth of an agent's
+        # memory (BENCHMARKS.md).
         conf.insert_json5("transport/shared_memory/enabled", "false")
     if lease_s is not None:
         conf.insert_json5("transport/link/tx/lease", json.dumps(int(lease_s * 1000)))
