@@ -7,6 +7,7 @@ import json
 import math
 import os
 import shutil
+import socket
 import subprocess
 import sys
 import time
@@ -26,6 +27,13 @@ PAIR = {
     "west": {"start_m": [-4500, 0], "heading_deg": 90, "goal_m": [4500, 0]},
     "east": {"start_m": [4500, 0], "heading_deg": 270, "goal_m": [-4500, 0]},
 }
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that is free now (bound once and released)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
 
 
 def agent_file(

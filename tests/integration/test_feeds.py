@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pytest
 import zenoh
+from deployed import free_port
 
 from broadcaster.bus.wire import FrameMeta
 from broadcaster.feeds.formats import BeastParser, adsb_icao
@@ -41,12 +42,6 @@ POSITION_TOLERANCE_M = 10.0
 
 def uavsim(*args: str) -> list[str]:
     return [sys.executable, "-m", "scenarios.cli", *args]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def short_head_on(tmp: Path, duration_s: float = 40.0) -> Path:

@@ -2,20 +2,13 @@
 
 from __future__ import annotations
 
-import socket
 import time
 
-from deployed import agent_file, kinds, pair_outcome, start_agent, wait_all
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+from deployed import agent_file, free_port, kinds, pair_outcome, start_agent, wait_all
 
 
 def test_late_joining_agent_builds_its_tracks_and_resolves(tmp_path):
-    endpoint = f"tcp/127.0.0.1:{_free_port()}"
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
     start_utc = time.time() + 5.0
     west = agent_file(
         tmp_path,

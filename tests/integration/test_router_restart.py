@@ -18,7 +18,6 @@ started again on the same endpoint 4 s later. What a user of the fleet would see
 from __future__ import annotations
 
 import math
-import socket
 import subprocess
 import time
 
@@ -28,6 +27,7 @@ from deployed import (
     UAVSIM,
     agent_file,
     final_record,
+    free_port,
     icao_of,
     records,
     start_agent,
@@ -47,12 +47,6 @@ GEOMETRY = {
 }
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 def _start_router(endpoint: str) -> subprocess.Popen[str]:
     router = subprocess.Popen(
         [*UAVSIM, "router", "--listen", endpoint],
@@ -69,7 +63,7 @@ def _start_router(endpoint: str) -> subprocess.Popen[str]:
 
 @pytest.mark.slow
 def test_router_killed_and_restarted_agents_reconnect_and_keep_records(tmp_path):
-    endpoint = f"tcp/127.0.0.1:{_free_port()}"
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
     router = _start_router(endpoint)
     agents: list[subprocess.Popen[str]] = []
     try:

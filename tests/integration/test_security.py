@@ -13,7 +13,6 @@ head-on pair resolves.
 from __future__ import annotations
 
 import shutil
-import socket
 import subprocess
 import sys
 import textwrap
@@ -21,7 +20,7 @@ import time
 from pathlib import Path
 
 import pytest
-from deployed import REPO, UAVSIM, agent_file, kinds, pair_outcome, start_agent, wait_all
+from deployed import REPO, UAVSIM, agent_file, free_port, kinds, pair_outcome, start_agent, wait_all
 
 from scenarios.schema import derive_icao
 
@@ -149,12 +148,6 @@ INTRUDER = textwrap.dedent(
 ).replace("GHOST", GHOST_ICAO)
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 @pytest.mark.skipif(
     shutil.which("openssl") is None, reason="needs the openssl command to make certificates"
 )
@@ -162,7 +155,7 @@ def test_rogue_cannot_inject_and_the_fleet_keeps_flying(tmp_path):
     pki = tmp_path / "pki"
     pki.mkdir()
     make_pki(pki)
-    endpoint = f"tls/127.0.0.1:{_free_port()}"
+    endpoint = f"tls/127.0.0.1:{free_port()}"
     router = subprocess.Popen(
         [
             *UAVSIM,

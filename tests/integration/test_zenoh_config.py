@@ -8,12 +8,11 @@ unless the user brings a Zenoh config file.
 
 from __future__ import annotations
 
-import socket
 import time
 from pathlib import Path
 
-import pytest
 import zenoh
+from deployed import free_port
 
 from broadcaster.bus.zenoh_io import make_config
 
@@ -27,12 +26,6 @@ def _rss_shmem_kb() -> int:
     raise AssertionError("no RssShmem in /proc/self/status")
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 def test_the_config_switches_shared_memory_off_unless_a_file_is_given(tmp_path: Path) -> None:
     assert make_config(mode="client").get_json("transport/shared_memory/enabled") == "false"
     assert zenoh.Config().get_json("transport/shared_memory/enabled") == "true"  # Zenoh's
@@ -42,9 +35,8 @@ def test_the_config_switches_shared_memory_off_unless_a_file_is_given(tmp_path: 
     assert from_file.get_json("transport/shared_memory/enabled") == "true"
 
 
-@pytest.mark.skipif(not STATUS.exists(), reason="needs Linux /proc")
 def test_large_messages_through_a_router_allocate_no_shared_memory() -> None:
-    endpoint = f"tcp/127.0.0.1:{_free_port()}"
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
     before_kb = _rss_shmem_kb()
     got: list[int] = []
     router = zenoh.open(make_config(mode="router", listen=[endpoint], multicast_scouting=False))
