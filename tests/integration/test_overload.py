@@ -1,9 +1,11 @@
 """An overloaded machine: far more agents in real time than the CPU can carry.
 
-About 10 agents keep a 1x real-time clock on 2 cores (BENCHMARKS.md, real time at
-scale), so about 5 on one. This test runs 20 agents at 1x for 30 simulated seconds
-with the whole run (runner, router and every agent) pinned to ONE CPU: four times what
-that CPU carries, on any machine, however many cores it has. Real processes, real Zenoh.
+About 20 agents keep a 1x real-time clock on 2 cores (BENCHMARKS.md, real time at
+scale), and 20 agents pinned to one CPU came out just under the 1 % rule on one machine
+and just over it on another. This test runs 40 agents at 1x for 30 simulated seconds
+with the whole run (runner, router and every agent) pinned to ONE CPU. Each agent hears
+39 others, so the CPU has about four times the work of 20 agents: far beyond what one
+CPU carries, on any machine, however many cores it has. Real processes, real Zenoh.
 
 What must hold:
 - late ticks are reported per process (summary.json ``realtime.processes`` and
@@ -38,7 +40,7 @@ import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[2]
-N_UAVS = 20
+N_UAVS = 40
 DURATION_S = 30.0
 STEP_S = 0.1
 
@@ -74,7 +76,7 @@ def ring(n: int) -> dict:
 
 
 @pytest.mark.slow
-def test_twenty_agents_on_one_cpu_are_reported_overloaded_and_nothing_is_lost(
+def test_forty_agents_on_one_cpu_are_reported_overloaded_and_nothing_is_lost(
     tmp_path: Path,
 ) -> None:
     scenario = tmp_path / "overload.yaml"
