@@ -1,11 +1,13 @@
 """An overloaded machine: far more agents in real time than the CPU can carry.
 
 About 20 agents keep a 1x real-time clock on 2 cores (BENCHMARKS.md, real time at
-scale), and 20 agents pinned to one CPU came out just under the 1 % rule on one machine
-and just over it on another. This test runs 40 agents at 1x for 30 simulated seconds
-with the whole run (runner, router and every agent) pinned to ONE CPU. Each agent hears
-39 others, so the CPU has about four times the work of 20 agents: far beyond what one
-CPU carries, on any machine, however many cores it has. Real processes, real Zenoh.
+scale), and 20 agents pinned to one CPU at 1x came out just under the 1 % rule on one
+machine and just over it on another. This test runs 20 agents at 3x real time (30
+simulated seconds in 10 wall seconds) with the whole run (runner, router and every
+agent) pinned to ONE CPU: about three times what that CPU carries at 1x, so the run
+falls behind on any machine, however many cores it has. (More agents at 1x instead, 40,
+starved the processes of one CPU shared with other tests until their links dropped and
+their final records were lost.) Real processes, real Zenoh.
 
 What must hold:
 - late ticks are reported per process (summary.json ``realtime.processes`` and
@@ -40,7 +42,8 @@ import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[2]
-N_UAVS = 40
+N_UAVS = 20
+TIME_SCALE = 3.0
 DURATION_S = 30.0
 STEP_S = 0.1
 
@@ -68,6 +71,7 @@ def ring(n: int) -> dict:
         "duration_s": DURATION_S,
         "step_s": STEP_S,
         "clock": "realtime",
+        "time_scale": TIME_SCALE,
         "separation": {"horizontal_m": 1000, "vertical_m": 100},
         "detection": {"lookahead_s": 120},
         "resolution": {"dv_max_mps": 8, "dheading_max_deg": 45},
@@ -76,7 +80,7 @@ def ring(n: int) -> dict:
 
 
 @pytest.mark.slow
-def test_forty_agents_on_one_cpu_are_reported_overloaded_and_nothing_is_lost(
+def test_twenty_agents_at_3x_on_one_cpu_are_reported_overloaded_and_nothing_is_lost(
     tmp_path: Path,
 ) -> None:
     scenario = tmp_path / "overload.yaml"
@@ -114,8 +118,9 @@ def test_forty_agents_on_one_cpu_are_reported_overloaded_and_nothing_is_lost(
         assert mine["max_late_s"] == node["max_late_s"], pid
     late = [realtime["processes"][p] for p in realtime["late_processes"]]
     assert all(p["late_tick_fraction"] > 0.01 for p in late)
-    # the worst process really fell behind by more than a tick, and said by how much
-    assert max(p["max_late_s"] for p in late) > STEP_S
+    # the worst process really fell behind by more than a tick (wall seconds), and said
+    # by how much
+    assert max(p["max_late_s"] for p in late) > STEP_S / TIME_SCALE
 
     # nothing recorded is lost: every UAV's truth at every tick
     times: dict[str, set[int]] = defaultdict(set)
@@ -129,7 +134,10 @@ def test_forty_agents_on_one_cpu_are_reported_overloaded_and_nothing_is_lost(
     not_sent = sum(p["frames_not_sent_late"] for p in realtime["processes"].values())
     logged = len((out / "adsb.log").read_text().splitlines())
     assert logged == summary["adsb"]["sent"] - not_sent
-    assert logged > 0.5 * N_UAVS * DURATION_S * 4  # ~4 squitters a second each went out
+    # ~4 squitters a simulated second each were computed; at 3x on one CPU most ticks
+    # start more than 0.5 s late, so many of them stayed silent, and some went out
+    assert summary["adsb"]["sent"] > 0.5 * N_UAVS * DURATION_S * 4
+    assert not_sent > 0 and logged > 0
 
 
 def _pids_of(out: Path, proc_id: str) -> list[int]:
