@@ -331,3 +331,31 @@ def test_infeasible_around_the_goal_turns_on_from_the_flown_velocity() -> None:
     # flown on the goal bearing, the two boxes are the same: the maximin stands
     stuck = coop.steer(OWN_P, v_pref, v_pref, block, v_prev_mps=v_pref)
     assert stuck.strategy is Strategy.INFEASIBLE
+
+
+def test_the_fallback_asks_for_no_speed_the_airframe_cannot_fly() -> None:
+    """converging20's u09: at its top speed (cruise + dv_max) beside a slightly faster
+    scripted aircraft, with its goal on the far side of it. The paper's box around the
+    flown velocity would match the other's speed, which the airframe cannot fly, and the
+    UAV flew beside it, away from its goal, for 400 s; with speed manoeuvres kept to the
+    airframe's speeds, the fallback turns away instead."""
+    coop = CooperativeResolver(CONFIG)
+    cruise = 35.5
+    beside = IntruderSet.of([Intruder(0x000009, (-660.0, 930.0), (44.8, 0.0), 120.0, 0.0)])
+    v_pref = cruise * np.array([math.sin(math.radians(-13.0)), math.cos(math.radians(-13.0))])
+    v_own = np.array([cruise + CONFIG.dv_max_mps, 0.0])  # east, as fast as it flies
+    paper = PaperResolver(CONFIG)
+    assert paper.resolve_against(OWN_P, v_pref, beside, beside, None).strategy is (
+        Strategy.INFEASIBLE
+    )
+    unbounded = paper.resolve_against(OWN_P, v_own, beside, beside, None)
+    assert unbounded.strategy is Strategy.SPEED
+    assert math.hypot(*unbounded.v_new_mps) > cruise + CONFIG.dv_max_mps + 1.0
+    adv = coop.steer(OWN_P, v_own, v_pref, beside, v_prev_mps=v_own)
+    assert adv.strategy in (Strategy.HEADING, Strategy.COMPOUND)
+    w = np.asarray(adv.v_new_mps)
+    assert math.hypot(*w) <= cruise + CONFIG.dv_max_mps + 1e-9
+    assert math.degrees(math.atan2(w[0], w[1])) > 90.0  # away to the right, off its goal
+    assert miss_m(np.array([-660.0, 930.0]), w - np.array([44.8, 0.0])) >= (
+        R_M * CONFIG.margin - 1.0
+    )

@@ -738,3 +738,41 @@ def test_prefer_right_finds_the_first_clear_turn_of_the_scalar_search() -> None:
             assert tuple(got.v_new_mps) == (194.0 * math.sin(h), 194.0 * math.cos(h))
             assert got.cost == cfg.k2 * math.tan(want)
     assert checked == 60 and 0 < replaced < 60
+
+
+def test_a_speed_range_keeps_speed_manoeuvres_to_it_and_nothing_else() -> None:
+    """``speed_range_mps`` (the cooperative method's fallback, flown from a velocity that
+    is not the cruise): a speed advisory ends inside the range; one the range does not
+    touch is the same advisory to the bit; heading and compound advisories are the box's
+    as before. Seeded random crossings, own at 20-60 m/s, the range +-8 m/s around a
+    cruise 4-12 m/s away from the flown speed."""
+    rng = np.random.default_rng(15)
+    cfg = ResolverConfig(radius_m=1_000.0, margin=1.1, lookahead_s=300.0, dv_max_mps=8.0)
+    paper = PaperResolver(cfg)
+    moved = kept = 0
+    for _ in range(1_000):
+        speed = rng.uniform(20.0, 60.0)
+        v_own = speed * u(rng.uniform(0.0, 360.0))
+        bearing, dist = rng.uniform(0.0, 360.0), rng.uniform(2_000.0, 8_000.0)
+        p_int = dist * u(bearing)
+        v_int = rng.uniform(10.0, 60.0) * u(bearing + 180.0 + rng.uniform(-60.0, 60.0))
+        case = _intruder_set([(p_int, v_int)])
+        cruise = speed + rng.choice([-1.0, 1.0]) * rng.uniform(4.0, 12.0)
+        lo, hi = max(0.0, cruise - 8.0), cruise + 8.0
+        free = paper.resolve_against(OWN_P, v_own, case, case, None)
+        kept_to = paper.resolve_against(OWN_P, v_own, case, case, None, speed_range_mps=(lo, hi))
+        new_speed = float(np.hypot(*kept_to.v_new_mps))
+        if kept_to.strategy is Strategy.SPEED:
+            assert lo - 1e-9 <= new_speed <= hi + 1e-9
+        free_speed = float(np.hypot(*free.v_new_mps))
+        if free.strategy is not Strategy.SPEED or lo - 1e-9 <= free_speed <= hi + 1e-9:
+            assert (kept_to.strategy, kept_to.dv_mps, kept_to.dheading_rad) == (
+                free.strategy,
+                free.dv_mps,
+                free.dheading_rad,
+            )
+            kept += 1
+        else:  # the free speed advisory is out of range: another speed, or the next strategy
+            assert kept_to.strategy is not Strategy.SPEED or abs(kept_to.dv_mps) > abs(free.dv_mps)
+            moved += 1
+    assert moved > 20 and kept > 100  # both kinds of case were drawn

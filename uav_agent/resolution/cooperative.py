@@ -191,7 +191,15 @@ class CooperativeResolver:
         flown, so its advisories may take a UAV further than ``dheading_max`` from its
         goal bearing). A manoeuvre there that clears every cone (speed, heading or
         compound) is flown, its ``dv_mps`` and ``dheading_rad`` relative to the flown
-        velocity; otherwise the maximin of the box around the goal. In a
+        velocity; otherwise the maximin of the box around the goal. A speed manoeuvre there
+        must end at a speed the airframe flies, ``|v_pref_mps| +- dv_max`` (the speeds of
+        the box around the goal): a UAV already at its top speed beside a slightly faster
+        aircraft would otherwise be told to go faster still, could not, and would fly
+        beside it, away from its goal, for as long as the other flies (converging20's
+        u09). Heading and compound manoeuvres keep the paper's box: one that asks for a
+        speed out of range still turns the UAV, which flies its track at its limit, and
+        keeping them to the airframe's speeds as well lost separation in the crowds
+        (``docs/crowd-experiments.md``). In a
         converging crowd the cones close the whole box around the goal bearing for
         minutes, and this is what lets a UAV keep turning away instead of holding on to
         the least bad velocity inside it.
@@ -200,7 +208,16 @@ class CooperativeResolver:
         adv = self._steer_goal_box(p_own_m, v_pref_mps, intruders, shared, v_prev_mps)
         if adv.strategy is not Strategy.INFEASIBLE:
             return adv
-        around_own = self._paper.resolve_against(p_own_m, v_own_mps, intruders, shared, None)
+        cruise_mps = math.hypot(float(v_pref_mps[0]), float(v_pref_mps[1]))
+        dv_max = self.config.dv_max_mps
+        around_own = self._paper.resolve_against(
+            p_own_m,
+            v_own_mps,
+            intruders,
+            shared,
+            None,
+            speed_range_mps=(max(0.0, cruise_mps - dv_max), cruise_mps + dv_max),
+        )
         if around_own.strategy in (Strategy.SPEED, Strategy.HEADING, Strategy.COMPOUND):
             return around_own
         return adv

@@ -28,7 +28,11 @@ separated over the look-ahead.
 The manoeuvre is ``w = (s + dv) * u(h + dheading)`` with ``u(h) = (sin h, cos h)``, s and h
 the current ground speed and track (clockwise from north, so a positive dheading is a right
 turn), inside the box ``|dv| <= dv_max``, ``s + dv >= 0``, ``|dheading| <= dheading_max``
-(a hovering own, s = 0, takes h = 0, north, and has no heading strategy).
+(a hovering own, s = 0, takes h = 0, north, and has no heading strategy). A
+``speed_range`` ``(lo, hi)``, when given, is the range of speeds the airframe flies: the
+speed strategy then takes only a new speed inside it (for a box that is not centred on the
+cruise speed; heading and compound keep the whole box, see
+:class:`~uav_agent.resolution.cooperative.CooperativeResolver.steer`).
 
 * speed: along the current track (the ray ``sigma * u(h)``), the smallest ``|dv|``;
 * heading: on the circle ``|w| = s``, the smallest ``|dheading|``; both turn directions are
@@ -131,6 +135,7 @@ class ResolutionProblem:
         k1: float,
         k2: float,
         cost: Cost,
+        speed_range: tuple[float, float] | None = None,
     ) -> None:
         self.R = radius_m
         self.T = lookahead_s
@@ -143,6 +148,7 @@ class ResolutionProblem:
         self.h = float(math.atan2(v_own[0], v_own[1])) if self.s > 0.0 else 0.0
         self.dv_lo = max(-dv_max, -self.s)
         self.dv_hi = dv_max
+        self.speed_range = speed_range
         self.dh_max = dh_max
         self.k1 = k1
         self.k2 = k2
@@ -411,6 +417,9 @@ class ResolutionProblem:
         sigma = np.concatenate(sigmas)
         sigma = sigma[np.isfinite(sigma)]
         dv, dh, ok = self.settle(sigma - self.s, np.zeros_like(sigma))
+        if self.speed_range is not None:
+            lo, hi = self.speed_range
+            ok &= (self.s + dv >= lo - 1e-9) & (self.s + dv <= hi + 1e-9)
         return self._pick(dv[ok], dh[ok], np.abs(dv[ok]), 1e-9 * self.scale)
 
     def heading(self) -> tuple[float, float] | None:

@@ -93,8 +93,10 @@ def _resolve_arrays(
     margin: float,
     lookahead_s: float,
     order: tuple[Strategy, ...],
+    speed_range: tuple[float, float] | None = None,
 ) -> Advisory:
-    """:func:`resolve` on checked arguments: P, V (n, 2) intruder positions, velocities."""
+    """:func:`resolve` on checked arguments: P, V (n, 2) intruder positions, velocities;
+    ``speed_range`` as in :class:`~uav_agent.resolution.geometry.ResolutionProblem`."""
     r_res = radius_m * margin
     conflicts: tuple[int, ...] = ()
 
@@ -139,6 +141,7 @@ def _resolve_arrays(
         k1=k1,
         k2=k2,
         cost=cost,
+        speed_range=speed_range,
     )
     conflicts, needed = problem.conflicts_now(v_own)
     if not needed:
@@ -312,11 +315,15 @@ class PaperResolver:
         intruders: IntruderSet,
         cones: IntruderSet,
         escalate_from: Strategy | None,
+        speed_range_mps: tuple[float, float] | None = None,
     ) -> Advisory:
         """The paper's advisory, which intruders can matter decided on ``intruders``, the
         cones built from ``cones`` (the same intruders, in the same order, with the cone
         apex each is resolved against: their own velocity for this method, a shared one
-        for the cooperative method)."""
+        for the cooperative method). ``speed_range_mps`` (lo, hi), when given, the speeds
+        the airframe flies: a speed manoeuvre must end inside them (this method gives
+        None: its box is centred on the cruise speed, which the airframe's range is
+        built around)."""
         cfg = self.config
         relevant = self.relevant(p_own_m, v_cmd_mps, intruders)
         P = cones.p_m[relevant].reshape(-1, 2)
@@ -337,6 +344,7 @@ class PaperResolver:
             margin=cfg.margin,
             lookahead_s=math.inf,
             order=self.priority(escalate_from),
+            speed_range=speed_range_mps,
         )
         if advisory.strategy is Strategy.HEADING and advisory.dheading_rad < 0.0:
             advisory = self.prefer_right(p_own, v_own, advisory, P, V)
