@@ -227,6 +227,88 @@ def test_super_jitter_moves_each_uav_within_its_bounds_and_keeps_the_course_leng
     scenario_from_dict(case.scenario)
 
 
+# ------------------------------------------------------------------- converging
+
+
+def _check_converging(
+    case: Case,
+    *,
+    n: int,
+    radius_m: tuple[float, float],
+    spread_deg: float,
+    speed_mps: tuple[float, float],
+    spacing_m: float,
+) -> None:
+    uavs = case.scenario["uavs"]
+    assert [u["id"] for u in uavs] == [f"u{k:02d}" for k in range(n)]
+    for i, a in enumerate(uavs):
+        for b in uavs[i + 1 :]:
+            assert math.dist(a["start_m"], b["start_m"]) >= spacing_m
+            assert math.dist(a["goal_m"], b["goal_m"]) >= spacing_m
+    for u in uavs:
+        for point in (u["start_m"], u["goal_m"]):  # on the annulus, within the 10 m rounding
+            assert radius_m[0] - 10.0 <= math.hypot(*point) <= radius_m[1] + 10.0
+        out = math.degrees(math.atan2(*u["start_m"]))
+        back = math.degrees(math.atan2(*u["goal_m"]))
+        turn = (back - out) % 360.0 - 180.0  # the goal's bearing off opposite
+        assert abs(turn) <= spread_deg + 0.2
+        assert speed_mps[0] - 0.25 <= u["speed_mps"] <= speed_mps[1] + 0.25
+        assert u["speed_mps"] * 2 == round(u["speed_mps"] * 2)
+        aim = math.degrees(
+            math.atan2(u["goal_m"][0] - u["start_m"][0], u["goal_m"][1] - u["start_m"][1])
+        )
+        assert abs((u["heading_deg"] - aim + 180.0) % 360.0 - 180.0) <= 0.05
+    longest_s = max(math.dist(u["start_m"], u["goal_m"]) / u["speed_mps"] for u in uavs)
+    assert 1.3 * longest_s <= case.scenario["duration_s"] < 1.3 * longest_s + 10.0
+
+
+def test_converging_cases_keep_every_rule_of_the_field_at_the_defaults_and_beyond():
+    for index in range(3):
+        case = generate_case("converging", 5, index)
+        _check_converging(
+            case,
+            n=20,
+            radius_m=(8000.0, 10000.0),
+            spread_deg=40.0,
+            speed_mps=(25.0, 40.0),
+            spacing_m=2000.0,
+        )
+        assert [x["id"] for x in case.scenario["intruders"]] == [
+            "x_straight",
+            "x_waypoints",
+            "x_slowing",
+        ]
+    small = {
+        "n": 8,
+        "field_radius_m": "4000,5000",
+        "goal_spread_deg": 10,
+        "speed_mps": "15,20",
+        "spacing_m": 1500,
+        "intruders": 0,
+    }
+    case = generate_case("converging", 5, 0, small)
+    _check_converging(
+        case,
+        n=8,
+        radius_m=(4000.0, 5000.0),
+        spread_deg=10.0,
+        speed_mps=(15.0, 20.0),
+        spacing_m=1500.0,
+    )
+    assert "intruders" not in case.scenario
+    scenario_from_dict(case.scenario)
+    # One intruder: the first of the three, its start scaled with the field (12 km at 10).
+    one = generate_case("converging", 5, 0, small | {"intruders": 1})
+    assert [x["id"] for x in one.scenario["intruders"]] == ["x_straight"]
+    assert one.scenario["intruders"][0]["start_m"][0] == pytest.approx(-6000.0)
+    assert one.scenario["uavs"] == case.scenario["uavs"]  # intruders draw the same either way
+
+
+def test_a_converging_field_too_crowded_to_place_is_a_value_error_naming_what_to_change():
+    with pytest.raises(ValueError, match=r"cannot place 40 UAVs 5000 m apart.*lower n"):
+        generate_case("converging", 1, 0, {"n": 40, "spacing_m": 5000})
+
+
 # ------------------------------------------------------------------- the command line
 
 

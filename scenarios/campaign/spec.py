@@ -7,7 +7,7 @@ file and the field)::
     name: pairwise-1000             # [A-Za-z0-9_-]+
     seed: 1                         # every case's geometry is drawn from (seed, index)
     families:                       # non-empty list
-      - family: pairwise            # pairwise | super | traffic
+      - family: pairwise            # pairwise | converging | super | traffic
         count: 1000                 # cases per sweep point
         params: {partner: uav}      # the family's parameters (`uavsim generate --help`)
         label: pairwise             # [the family's name] names the cases

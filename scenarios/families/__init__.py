@@ -21,6 +21,8 @@ The families:
 
 * ``pairwise`` (:mod:`scenarios.families.pairwise`): one UAV and one other aircraft (a
   UAV or a scripted intruder) set up by their closest approach;
+* ``converging`` (:mod:`scenarios.families.converging`): a crowd converging on the
+  middle of a field, with scripted intruders (the library's ``converging20`` is one case);
 * ``super`` (:mod:`scenarios.families.super`): BlueSky's ``SUPER n`` ring, optionally
   jittered;
 * ``traffic`` (:mod:`scenarios.families.traffic`): random origin-destination traffic
@@ -42,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from broadcaster.config import field_docs, from_data, to_data
+from scenarios.families.converging import ConvergingParams, converging_case
 from scenarios.families.pairwise import PairwiseParams, Partner, pairwise_case
 from scenarios.families.params import Span, plain_values
 from scenarios.families.super import SuperParams, super_case
@@ -50,6 +53,7 @@ from scenarios.families.traffic import TrafficParams, traffic_scenario
 __all__ = [
     "REGISTRY",
     "Case",
+    "ConvergingParams",
     "Family",
     "FamilySpec",
     "PairwiseParams",
@@ -71,6 +75,7 @@ class Family(StrEnum):
     PAIRWISE = "pairwise"
     SUPER = "super"
     TRAFFIC = "traffic"
+    CONVERGING = "converging"
     # A new family is a member here and an entry of REGISTRY below
     # (the traffic family of scenarios/families/traffic.py joins this way).
 
@@ -98,6 +103,11 @@ REGISTRY: dict[Family, FamilySpec] = {
         PairwiseParams,
         pairwise_case,
         "one UAV and a UAV or scripted intruder, set up by a drawn closest approach",
+    ),
+    Family.CONVERGING: FamilySpec(
+        ConvergingParams,
+        converging_case,
+        "a seeded crowd of UAVs converging on a field's middle, with scripted intruders",
     ),
     Family.SUPER: FamilySpec(
         SuperParams,

@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 import yaml
 
+from scenarios.families.converging import ConvergingParams, converging_case
 from scenarios.generate import SUPER_SIZES, cas_to_tas_mps, super_conflict, super_header
 from scenarios.schema import (
     LIBRARY_DIR,
@@ -415,10 +416,11 @@ def test_head_on_facts(library):
 CONVERGING20_SEED = 20
 CONVERGING20_HEADER = """\
 # converging20: twenty UAVs and three scripted intruders in seeded converging airspace.
-# Not from the paper. GENERATED, do not edit by hand: the generator is
-# generate_converging20() in tests/scenarios/test_library.py (numpy default_rng, seed 20);
-# regenerate with `python tests/scenarios/test_library.py --write-converging20`, and a
-# test checks that this file equals the generator's output.
+# Not from the paper. GENERATED, do not edit by hand: the case of the `converging` family
+# (scenarios/families/converging.py) for numpy default_rng(20), through
+# generate_converging20() in tests/scenarios/test_library.py; regenerate with
+# `python tests/scenarios/test_library.py --write-converging20`, and a test checks
+# that this file equals the generator's output.
 #
 # Twenty small fixed-wing UAVs (25-40 m/s) start on an annulus 8-10 km around the
 # origin, at least 2 km apart, and fly to goals on the far side (opposite bearing
@@ -442,79 +444,15 @@ CONVERGING20_HEADER = """\
 
 
 def generate_converging20(seed: int = CONVERGING20_SEED) -> dict:
-    """The converging20 scenario as plain data (deterministic for a seed)."""
-    rng = np.random.default_rng(seed)
-    starts: list[tuple[float, float]] = []
-    goals: list[tuple[float, float]] = []
-    uavs = []
-    for _attempt in range(100_000):
-        if len(uavs) == 20:
-            break
-        bearing = rng.uniform(0.0, 360.0)
-        r0, r1 = rng.uniform(8000.0, 10000.0, size=2)
-        goal_bearing = bearing + 180.0 + rng.uniform(-40.0, 40.0)
-        speed = round(float(rng.uniform(25.0, 40.0)) * 2) / 2
-        start = tuple(round(float(v), -1) for v in velocity(bearing, r0))
-        goal = tuple(round(float(v), -1) for v in velocity(goal_bearing, r1))
-        if any(math.dist(start, p) < 2000.0 for p in starts):
-            continue
-        if any(math.dist(goal, p) < 2000.0 for p in goals):
-            continue
-        starts.append(start)
-        goals.append(goal)
-        heading = math.degrees(math.atan2(goal[0] - start[0], goal[1] - start[1])) % 360.0
-        uavs.append(
-            {
-                "id": f"u{len(uavs):02d}",
-                "start_m": list(start),
-                "alt_m": 150,
-                "heading_deg": round(heading, 1) % 360.0,
-                "speed_mps": speed,
-                "goal_m": list(goal),
-            }
-        )
-    else:
-        raise RuntimeError("cannot place 20 UAVs; loosen the spacing")
-    y0, x1, hdg = (round(float(v), -1) for v in rng.uniform(-3000.0, 3000.0, size=3))
-    intruders = [
-        {
-            "id": "x_straight",
-            "start_m": [-12000.0, y0],
-            "alt_m": 150,
-            "heading_deg": 90.0,
-            "speed_mps": 45.0,
-        },
-        {
-            "id": "x_waypoints",
-            "start_m": [x1, -12000.0],
-            "alt_m": 150,
-            "heading_deg": 0.0,
-            "speed_mps": 35.0,
-            "waypoints_m": [[x1, -2000.0], [-x1 / 2, 2000.0], [-x1 / 2, 12000.0]],
-        },
-        {
-            "id": "x_slowing",
-            "start_m": [9000.0, 9000.0],
-            "alt_m": 150,
-            "heading_deg": round(225.0 + hdg / 300.0, 1),
-            "speed_mps": 30.0,
-            "speed_changes": [{"t_s": 200.0, "speed_mps": 20.0}],
-        },
-    ]
-    max_straight_s = max(math.dist(u["start_m"], u["goal_m"]) / u["speed_mps"] for u in uavs)
-    return {
-        "name": "converging20",
-        "description": "Twenty 25-40 m/s UAVs converging across a 20 km field with three "
-        "scripted intruders; R = 1 km (seeded, generated).",
-        "seed": seed,
-        "duration_s": float(math.ceil(1.3 * max_straight_s / 10.0) * 10),
-        "step_s": 0.5,
-        "separation": {"horizontal_m": 1000.0, "vertical_m": 100.0},
-        "detection": {"lookahead_s": 120.0},
-        "resolution": {"dv_max_mps": 8.0, "dheading_max_deg": 45.0},
-        "uavs": uavs,
-        "intruders": intruders,
-    }
+    """The converging20 scenario as plain data (deterministic for a seed): the converging
+    family's case for ``default_rng(seed)`` with its default parameters."""
+    data, _draws = converging_case(ConvergingParams(), np.random.default_rng(seed), "converging20")
+    data["description"] = (
+        "Twenty 25-40 m/s UAVs converging across a 20 km field with three "
+        "scripted intruders; R = 1 km (seeded, generated)."
+    )
+    data["seed"] = seed
+    return data
 
 
 def _straight_conflicts(s: Scenario) -> tuple[int, int]:
