@@ -44,6 +44,7 @@ from broadcaster.bus.wire import (
     Ctl,
     CtlCommand,
     Hello,
+    hello_interval_s,
 )
 from broadcaster.bus.zenoh_io import make_config, zenoh_argv
 from broadcaster.config import dump_json
@@ -383,11 +384,12 @@ def _start(
     everyone = set(procs_ids) | {RUNNER_ID}
     deadline = time.monotonic() + options.start_timeout_s
     next_hello = 0.0
+    hello_every_s = hello_interval_s(len(everyone))
     while not stop["requested"]:
         now = time.monotonic()
         if now >= next_hello:
             session.put(keys.hello(RUNNER_ID), Hello(frozenset(recorder.hello)).encode())
-            next_hello = now + 0.05
+            next_hello = now + hello_every_s
         _drain(recorder, inbox, 0.02, lambda _pid: None)
         if all(everyone - {p} <= recorder.hello.get(p, set()) for p in procs_ids):
             session.put(

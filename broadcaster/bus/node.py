@@ -10,7 +10,8 @@ machines (docs/ARCHITECTURE.md, "Lockstep over Zenoh"):
    in real time, where order does not matter, one each for hellos, markers
    and control, and one per ADS-B tile the participant listens to, followed
    as it moves: see broadcaster.tiles), and a liveliness subscriber. Then
-   say hello every 50 ms on `hello/<id>` with the ids heard so far, until
+   say hello every 50 ms (more slowly in fleets above 10 processes:
+   broadcaster.bus.wire.hello_interval_s) on `hello/<id>` with the ids heard so far, until
    the runner's `start` arrives. The runner sends `start` only once every
    process has heard every other and the runner: a put made before a peer's
    subscription has reached the publisher is lost silently, the two-way
@@ -74,6 +75,7 @@ from broadcaster.bus.wire import (
     Hello,
     Sync,
     TruthMessage,
+    hello_interval_s,
 )
 
 __all__ = [
@@ -446,6 +448,7 @@ class Node:
         keys = self.keys
         deadline = time.monotonic() + s.hello_timeout_s
         next_hello = 0.0
+        hello_every_s = hello_interval_s(len(s.peers) + 2)  # the peers, this one, the runner
         if s.start_wall_epoch_s is not None:
             self._started = Ctl(CtlCommand.START, wall_t0=s.start_wall_epoch_s)
         while self._started is None:
@@ -459,7 +462,7 @@ class Node:
                 return 1
             if now >= next_hello:
                 self._put(session, keys.hello(s.proc_id), Hello(frozenset(self._heard)).encode())
-                next_hello = now + 0.05
+                next_hello = now + hello_every_s
             self._pump(participant, min(0.05, max(next_hello - now, 0.001)))
 
         n_steps = math.floor(s.duration_s / s.step_s + 1e-9) + 1

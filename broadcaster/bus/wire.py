@@ -50,6 +50,7 @@ __all__ = [
     "TruthMessage",
     "WireError",
     "decode_event",
+    "hello_interval_s",
 ]
 
 
@@ -188,6 +189,18 @@ class Sync:
             size = len(data) if isinstance(data, bytes | bytearray) else type(data).__name__
             raise WireError(f"sync marker: {size} bytes, allowed: {cls._FORMAT.size}") from None
         return cls(step, bool(done))
+
+
+def hello_interval_s(n_processes: int) -> float:
+    """How often each of ``n_processes`` (the runner included) says hello at start-up.
+
+    Every 50 ms up to 10 processes; beyond, 5 ms per process, so that each process
+    receives about 200 hellos a second however large the fleet. At a fixed 50 ms,
+    100 processes put 200,000 hellos a second through their callbacks (each hears every
+    other 20 times a second), which on 2 cores starved the start-up until the 60 s
+    hello timeout ran out (BENCHMARKS.md, issue 12).
+    """
+    return max(0.05, 0.005 * n_processes)
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from broadcaster.bus.wire import (
     TruthMessage,
     WireError,
     decode_event,
+    hello_interval_s,
 )
 
 
@@ -119,3 +120,12 @@ def test_keys_parse_back_with_the_tile() -> None:
     assert keys.parse(keys.event("uav1")) == ParsedKey(KeyKind.EVENT, "uav1")
     assert keys.parse("uavsim/r1/rec/sync/uav1") is None
     assert keys.parse("uavsim/r2/air/ctl") is None
+
+
+def test_start_up_hellos_stay_at_50_ms_in_small_fleets_and_bounded_in_large_ones() -> None:
+    # Small fleets start as quickly as before; in a large one each process hears about
+    # 200 hellos a second, not 20 per peer (100 processes: 2,000 a second each).
+    assert [hello_interval_s(n) for n in (2, 3, 10)] == [0.05, 0.05, 0.05]
+    for n in (11, 30, 101, 500):
+        assert (n - 1) / hello_interval_s(n) <= 200.0
+    assert hello_interval_s(101) <= 1.0  # still several hellos within the 60 s timeout
