@@ -7,9 +7,16 @@ in its commit (the house rebuild recorded these before it moved anything)::
     python tests/golden/record.py head_on ring8
 
 For each scenario it runs the real distributed ``uavsim run`` and keeps, under
-``tests/golden/<name>/``: ``summary.json`` without its wall-clock field, ``events.jsonl``
-as written, and the SHA-256 and size of ``trajectories.csv`` (megabytes for the larger
-scenarios, so its digest stands in for it).
+``tests/golden/<platform>/<name>/``: ``summary.json`` without its wall-clock field,
+``events.jsonl`` as written, and the SHA-256 and size of ``trajectories.csv`` (megabytes
+for the larger scenarios, so its digest stands in for it).
+
+``<platform>`` is the floating-point platform (:func:`platform_key`): numpy and OpenBLAS
+pick their SIMD kernels by CPU, and an AVX-512 machine and an AVX2 machine round the same
+sums differently in the last bit, which moves a separation by a millimetre and, in the
+long crowds, more. Results are a pure function of the file, the seed and the platform;
+each platform has its own reference, recorded from the same code. A platform without
+one skips the comparison and says how to record it.
 """
 
 from __future__ import annotations
@@ -24,6 +31,39 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 GOLDEN = Path(__file__).resolve().parent
 WALL_CLOCK_FIELDS = ("wall_time_s",)
+
+
+def platform_key() -> str:
+    """The floating-point platform: the machine and the widest x86-64 level numpy uses.
+
+    ``x86-64-v4`` (AVX-512) and ``x86-64-v3`` (AVX2 + FMA) are the two seen here; any other
+    machine is named by ``platform.machine()``.
+    """
+    import platform
+
+    from numpy._core._multiarray_umath import __cpu_features__ as features
+
+    machine = platform.machine()
+    if machine not in ("x86_64", "AMD64"):
+        return machine
+    for level in ("X86_V4", "X86_V3", "X86_V2"):
+        if features.get(level):
+            return "x86-64-" + level[-2:].lower()
+    return "x86-64"
+
+
+def reference_dir(name: str, platform: str | None = None) -> Path:
+    """Where the reference results of scenario ``name`` for ``platform`` (default: this one) are."""
+    return GOLDEN / (platform or platform_key()) / name
+
+
+def reference_summary(name: str) -> dict[str, object]:
+    """The recorded summary of ``name``: this platform's, else the first recorded
+    (``x86-64-v4``): for tests that read facts of a run which no rounding moves."""
+    path = reference_dir(name) / "summary.json"
+    if not path.is_file():
+        path = reference_dir(name, "x86-64-v4") / "summary.json"
+    return dict(json.loads(path.read_text()))
 
 
 def comparable_summary(path: Path) -> str:
@@ -47,8 +87,18 @@ def keep(run_dir: Path, into: Path) -> None:
     )
 
 
+def recorded(platform: str | None = None) -> set[str]:
+    """The scenarios with a reference for ``platform`` (default: this one)."""
+    folder = GOLDEN / (platform or platform_key())
+    if not folder.is_dir():
+        return set()
+    return {p.name for p in folder.iterdir() if (p / "summary.json").is_file()}
+
+
 def main(argv: list[str]) -> int:
-    names = argv or sorted(p.name for p in GOLDEN.iterdir() if (p / "summary.json").is_file())
+    every = set().union(*(recorded(p.name) for p in GOLDEN.iterdir() if p.is_dir()))
+    names = argv or sorted(every)
+    print(f"recording for the platform {platform_key()}")
     for name in names:
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / name
@@ -69,7 +119,7 @@ def main(argv: list[str]) -> int:
             if proc.returncode != 0:
                 print(f"{name}: uavsim run exited {proc.returncode}\n{proc.stderr}")
                 return 1
-            keep(out, GOLDEN / name)
+            keep(out, reference_dir(name))
             print(f"{name}: recorded")
     return 0
 

@@ -4,8 +4,13 @@ Behaviour must not change while the code moves: for each scenario the real distr
 ``uavsim run`` (lockstep, so its results are a pure function of the file and its seed)
 must write the same ``summary.json`` (wall-clock time aside) and ``events.jsonl``, byte
 for byte, and a ``trajectories.csv`` with the same SHA-256, as recorded in
-``tests/golden/<name>/`` by ``tests/golden/record.py``. A change that moves results on
-purpose re-records them in the same commit and says why.
+``tests/golden/<platform>/<name>/`` by ``tests/golden/record.py``. A change that moves
+results on purpose re-records them in the same commit and says why.
+
+The platform is the floating-point one (``record.platform_key()``: ``x86-64-v4`` with
+AVX-512, ``x86-64-v3`` with AVX2): numpy's and OpenBLAS's kernels round differently in the
+last bit from one to the other, so each has its own reference, recorded from the same
+code. On a platform without one, the comparisons skip and say how to record it.
 """
 
 from __future__ import annotations
@@ -21,7 +26,13 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 GOLDEN = REPO / "tests" / "golden"
 sys.path.insert(0, str(GOLDEN))
-from record import comparable_summary, digest  # noqa: E402
+from record import (  # noqa: E402
+    comparable_summary,
+    digest,
+    platform_key,
+    recorded,
+    reference_dir,
+)
 
 QUICK = [
     "head_on",
@@ -37,12 +48,24 @@ QUICK = [
 LONG = ["ring8", "ring8_dense", "converging20"]
 
 
-def test_every_scenario_of_the_house_rebuild_has_a_golden_record() -> None:
+def test_every_scenario_of_the_house_rebuild_has_a_golden_record_on_each_platform() -> None:
     """The library as it was when the records were made; scenarios added later are not here."""
     library = {p.stem for p in (REPO / "scenarios").glob("*.yaml")}
-    recorded = {p.name for p in GOLDEN.iterdir() if (p / "summary.json").is_file()}
-    assert recorded == set(QUICK) | set(LONG)
-    assert recorded <= library
+    platforms = sorted(p.name for p in GOLDEN.iterdir() if p.is_dir() and recorded(p.name))
+    assert platforms == ["x86-64-v3", "x86-64-v4"]
+    for platform in platforms:
+        assert recorded(platform) == set(QUICK) | set(LONG), platform
+        assert recorded(platform) <= library
+
+
+def _reference(name: str) -> Path:
+    folder = reference_dir(name)
+    if not (folder / "summary.json").is_file():
+        pytest.skip(
+            f"no reference results for the floating-point platform {platform_key()}: record"
+            " them with `python tests/golden/record.py` from a commit whose results are known"
+        )
+    return folder
 
 
 def _diff(expected: str, got: str, name: str) -> str:
@@ -54,6 +77,7 @@ def _diff(expected: str, got: str, name: str) -> str:
 
 @pytest.mark.parametrize("name", QUICK + [pytest.param(n, marks=pytest.mark.slow) for n in LONG])
 def test_scenario_results_are_unchanged(name: str, tmp_path: Path) -> None:
+    gold = _reference(name)
     out = tmp_path / name
     proc = subprocess.run(
         [sys.executable, "-m", "scenarios.cli", "run", f"scenarios/{name}.yaml", "--out", out],
@@ -63,7 +87,6 @@ def test_scenario_results_are_unchanged(name: str, tmp_path: Path) -> None:
         timeout=1200,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
-    gold = GOLDEN / name
     expected, got = (gold / "summary.json").read_text(), comparable_summary(out / "summary.json")
     assert got == expected, "summary.json differs:\n" + _diff(expected, got, "summary.json")
     expected, got = (gold / "events.jsonl").read_text(), (out / "events.jsonl").read_text()
@@ -87,5 +110,5 @@ def test_the_in_process_driver_scores_a_run_as_the_distributed_one(name: str) ->
     summary = summarise_in_process(load_scenario(REPO / "scenarios" / f"{name}.yaml"))
     summary.pop("wall_time_s")
     got = json.dumps(summary, indent=1, sort_keys=True) + "\n"
-    expected = (GOLDEN / name / "summary.json").read_text()
+    expected = (_reference(name) / "summary.json").read_text()
     assert got == expected, "in-process summary differs:\n" + _diff(expected, got, "summary.json")

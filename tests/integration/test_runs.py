@@ -98,12 +98,15 @@ def test_head_on_run_writes_every_record(head_on_run):
     assert header.startswith("t_s,id,kind,x_m,y_m")
 
 
-# The showcase and ring8 tests read the golden records (tests/golden/<name>/summary.json): the
+# The showcase and ring8 tests read the golden records (tests/golden/<platform>/<name>/): the
 # distributed run of each of these scenarios gives its record byte for byte
 # (tests/integration/test_golden.py), so what a record says, the run does; running
 # them again here cost minutes of the suite and proved nothing more.
 def golden_summary(name: str) -> dict:
-    return json.loads((REPO / "tests" / "golden" / name / "summary.json").read_text())
+    sys.path.insert(0, str(REPO / "tests" / "golden"))
+    from record import reference_summary
+
+    return reference_summary(name)
 
 
 @pytest.mark.parametrize("strategy", ["speed", "heading", "compound"])

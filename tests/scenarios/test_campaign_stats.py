@@ -192,7 +192,8 @@ def test_ipr_ci_leaves_out_resamples_without_baseline_los() -> None:
 
 
 def _golden(name: str) -> dict:
-    path = GOLDEN / name / "summary.json"
+    """A recorded summary as data (the AVX-512 machines' record, whose figures these use)."""
+    path = GOLDEN / "x86-64-v4" / name / "summary.json"
     return json.loads(path.read_text())
 
 
