@@ -3,7 +3,7 @@
 # intruders, R = 1 km) drawn from another seed of the `converging` family, with `none`
 # as the baseline on the same cases and a perfect ADS-B channel (the must-hold's).
 #   uavsim campaign scenarios/campaigns/converging.yaml --out runs/converging
-# About 90 s a case on 2 cores (30 cases: 45 min). Other sizes, radii and speeds:
+# 30 cases in 34 minutes on 2 cores (docs/campaigns/converging.md). Other sizes, radii and speeds:
 # `uavsim generate --help` lists the family's parameters (a sweep over n, field_radius_m
 # or speed_mps goes under `sweep:`).
 name: converging
