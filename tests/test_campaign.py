@@ -98,6 +98,24 @@ def test_the_campaign_is_the_product_of_geometries_methods_and_channels() -> Non
     assert len({frozenset(v) for v in geoms.values()}) == 1
 
 
+SPECS = sorted((Path(__file__).resolve().parents[1] / "scenarios" / "campaigns").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SPECS, ids=[p.stem for p in SPECS])
+def test_every_published_spec_loads_and_plans_cases_that_validate(path: Path) -> None:
+    """The specs the README and docs/campaigns/ give commands for: each reads, plans a
+    case per geometry, method and channel, and every geometry is a scenario."""
+    from scenarios.campaign.runner import case_scenario
+
+    spec = load_spec(path)
+    tasks = plan(spec)
+    assert tasks and len({t.case_id for t in tasks}) == len(tasks)
+    assert spec.name == path.stem
+    first_of_each = {t.geometry_id: t for t in reversed(tasks)}
+    for task in first_of_each.values():
+        assert case_scenario(task).resolution.method == task.method
+
+
 # ---------------------------------------------------------------------------- runs
 
 
