@@ -230,29 +230,26 @@ def test_super_jitter_moves_each_uav_within_its_bounds_and_keeps_the_course_leng
 # ------------------------------------------------------------------- converging
 
 
-def _check_converging(
-    case: Case,
-    *,
-    n: int,
-    radius_m: tuple[float, float],
-    spread_deg: float,
-    speed_mps: tuple[float, float],
-    spacing_m: float,
-) -> None:
+def _check_converging(case: Case, **expected: object) -> None:
+    """Every rule of the field holds for the parameters the case was drawn with, and those
+    are the ``expected`` ones (field_radius_m and speed_mps as [lo, hi])."""
+    p = case.params
+    assert {k: p[k] for k in expected} == expected
+    (r_lo, r_hi), (s_lo, s_hi) = p["field_radius_m"], p["speed_mps"]
     uavs = case.scenario["uavs"]
-    assert [u["id"] for u in uavs] == [f"u{k:02d}" for k in range(n)]
+    assert [u["id"] for u in uavs] == [f"u{k:02d}" for k in range(p["n"])]
     for i, a in enumerate(uavs):
         for b in uavs[i + 1 :]:
-            assert math.dist(a["start_m"], b["start_m"]) >= spacing_m
-            assert math.dist(a["goal_m"], b["goal_m"]) >= spacing_m
+            assert math.dist(a["start_m"], b["start_m"]) >= p["spacing_m"]
+            assert math.dist(a["goal_m"], b["goal_m"]) >= p["spacing_m"]
     for u in uavs:
         for point in (u["start_m"], u["goal_m"]):  # on the annulus, within the 10 m rounding
-            assert radius_m[0] - 10.0 <= math.hypot(*point) <= radius_m[1] + 10.0
+            assert r_lo - 10.0 <= math.hypot(*point) <= r_hi + 10.0
         out = math.degrees(math.atan2(*u["start_m"]))
         back = math.degrees(math.atan2(*u["goal_m"]))
         turn = (back - out) % 360.0 - 180.0  # the goal's bearing off opposite
-        assert abs(turn) <= spread_deg + 0.2
-        assert speed_mps[0] - 0.25 <= u["speed_mps"] <= speed_mps[1] + 0.25
+        assert abs(turn) <= p["goal_spread_deg"] + 0.2
+        assert s_lo - 0.25 <= u["speed_mps"] <= s_hi + 0.25
         assert u["speed_mps"] * 2 == round(u["speed_mps"] * 2)
         aim = math.degrees(
             math.atan2(u["goal_m"][0] - u["start_m"][0], u["goal_m"][1] - u["start_m"][1])
@@ -263,16 +260,11 @@ def _check_converging(
 
 
 def test_converging_cases_keep_every_rule_of_the_field_at_the_defaults_and_beyond():
+    defaults = {"n": 20, "field_radius_m": [8000.0, 10000.0], "goal_spread_deg": 40.0}
+    defaults |= {"speed_mps": [25.0, 40.0], "spacing_m": 2000.0}
     for index in range(3):
         case = generate_case("converging", 5, index)
-        _check_converging(
-            case,
-            n=20,
-            radius_m=(8000.0, 10000.0),
-            spread_deg=40.0,
-            speed_mps=(25.0, 40.0),
-            spacing_m=2000.0,
-        )
+        _check_converging(case, **defaults)
         assert [x["id"] for x in case.scenario["intruders"]] == [
             "x_straight",
             "x_waypoints",
@@ -288,12 +280,7 @@ def test_converging_cases_keep_every_rule_of_the_field_at_the_defaults_and_beyon
     }
     case = generate_case("converging", 5, 0, small)
     _check_converging(
-        case,
-        n=8,
-        radius_m=(4000.0, 5000.0),
-        spread_deg=10.0,
-        speed_mps=(15.0, 20.0),
-        spacing_m=1500.0,
+        case, **small | {"field_radius_m": [4000.0, 5000.0], "speed_mps": [15.0, 20.0]}
     )
     assert "intruders" not in case.scenario
     scenario_from_dict(case.scenario)

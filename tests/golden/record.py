@@ -21,6 +21,7 @@ one skips the comparison and says how to record it.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import subprocess
@@ -33,6 +34,7 @@ GOLDEN = Path(__file__).resolve().parent
 WALL_CLOCK_FIELDS = ("wall_time_s",)
 
 
+@functools.cache
 def platform_key() -> str:
     """The floating-point platform: the machine and the widest x86-64 level numpy uses.
 
@@ -52,9 +54,14 @@ def platform_key() -> str:
     return "x86-64"
 
 
+def platform_dir(platform: str | None = None) -> Path:
+    """Where the reference results for ``platform`` (default: this one) are."""
+    return GOLDEN / (platform or platform_key())
+
+
 def reference_dir(name: str, platform: str | None = None) -> Path:
     """Where the reference results of scenario ``name`` for ``platform`` (default: this one) are."""
-    return GOLDEN / (platform or platform_key()) / name
+    return platform_dir(platform) / name
 
 
 def reference_summary(name: str) -> dict[str, object]:
@@ -89,7 +96,7 @@ def keep(run_dir: Path, into: Path) -> None:
 
 def recorded(platform: str | None = None) -> set[str]:
     """The scenarios with a reference for ``platform`` (default: this one)."""
-    folder = GOLDEN / (platform or platform_key())
+    folder = platform_dir(platform)
     if not folder.is_dir():
         return set()
     return {p.name for p in folder.iterdir() if (p / "summary.json").is_file()}

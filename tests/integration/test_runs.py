@@ -17,6 +17,9 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 SCENARIOS = REPO / "scenarios"
+sys.path.insert(0, str(REPO / "tests" / "golden"))
+from record import reference_summary  # noqa: E402
+
 AVR_LINE = re.compile(r"^@[0-9A-F]{12}[0-9A-F]{28};$")
 
 
@@ -102,22 +105,17 @@ def test_head_on_run_writes_every_record(head_on_run):
 # distributed run of each of these scenarios gives its record byte for byte
 # (tests/integration/test_golden.py), so what a record says, the run does; running
 # them again here cost minutes of the suite and proved nothing more.
-def golden_summary(name: str) -> dict:
-    sys.path.insert(0, str(REPO / "tests" / "golden"))
-    from record import reference_summary
-
-    return reference_summary(name)
 
 
 @pytest.mark.parametrize("strategy", ["speed", "heading", "compound"])
 def test_each_showcase_selects_its_strategy(strategy):
-    summary = golden_summary(f"showcase_{strategy}")
+    summary = reference_summary(f"showcase_{strategy}")
     assert first_strategies(summary) == {"uav": strategy}
     assert summary["los_count"] == 0
 
 
 def test_ring8_ends_with_no_los():
-    summary = golden_summary("ring8")
+    summary = reference_summary("ring8")
     assert summary["los_count"] == 0
     assert len(summary["aircraft"]) == 8
     assert all(a["resolutions"] for a in summary["aircraft"].values())
