@@ -52,6 +52,7 @@ import math
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -214,13 +215,24 @@ class AdsbStats:
     rf1090: dict[str, int] | None = field(default=None, hash=False, compare=True)
 
 
+class FaultKind(StrEnum):
+    """What went wrong with a process of a run (the ``kind`` of a fault in ``summary.json``)."""
+
+    DIED = "died"  # exited before its final record
+    FROZEN = "frozen"  # lost its liveliness and made no progress
+    STALLED = "stalled"  # real time: frozen for a while, then went on
+    LATE = "late"  # never said hello before the start
+    OVERLOADED = "overloaded"  # real time: the recording fell behind every process (runner)
+
+
 @dataclass(frozen=True, slots=True)
 class Fault:
-    """A process fault seen by the runner: kind ``died``, ``frozen``, ``late``..."""
+    """A process fault seen by the runner at simulated time ``t_s`` (s), of process ``id``
+    (``runner`` for the run itself)."""
 
     t_s: float
     id: str
-    kind: str
+    kind: FaultKind
     detail: str = ""
 
 
@@ -554,7 +566,7 @@ def load_record(out_dir: str | Path) -> Record:
                 )
         for f in summary.get("faults", []):
             detail = str(f.get("detail") or "")
-            rec.faults.append(Fault(float(f["t_s"]), str(f["id"]), str(f["kind"]), detail))
+            rec.faults.append(Fault(float(f["t_s"]), str(f["id"]), FaultKind(f["kind"]), detail))
     return rec
 
 

@@ -51,7 +51,7 @@ from broadcaster.config import dump_json
 from scenarios.assemble import agent_process, process_ids, traffic_process
 from scenarios.metrics import summarise
 from scenarios.realtime_health import realtime_health
-from scenarios.record import Fault
+from scenarios.record import Fault, FaultKind
 from scenarios.recorder import Recorder
 from scenarios.report import format_table, write_outputs
 from scenarios.schema import Scenario, scenario_to_dict
@@ -75,6 +75,17 @@ RUNNER_ID = "runner"
 # CPU: tests/integration/test_overload.py).
 LEASE_S = 5.0
 FROZEN_AFTER_S = 2.0  # after the lease: silent this long with its token gone
+# Real time: the runner records every process's samples as they come (they queue in a
+# channel while it works, _Inbox). A run whose recording falls this far (wall s) behind
+# every process at once, a fleet far too large for the machine, is stopped with an
+# "overloaded" fault of the runner, keeping what it has: its figures would be those of
+# a machine that could not keep up, and the queue grows without end. One slow or stopped
+# process is not this (the others are current); a recording a few seconds behind on a
+# loaded machine catches up (tests/integration/test_overload.py).
+RECORDING_BEHIND_LIMIT_S = 30.0
+DRAIN_BUDGET_S = 0.2  # the recording loop looks at its processes at least this often
+INBOX_CAPACITY = 1_000_000  # samples queued towards the recording before Zenoh blocks
+INBOX_POLL_S = 0.002  # how often an idle recording looks for samples (wall s)
 
 
 @dataclass(frozen=True)
@@ -212,28 +223,13 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     keys = RunKeys(run_id)
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
     procs_ids = list(process_ids(scenario))
-    inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = (
-        queue.SimpleQueue()
-    )
-
-    def on_sample(sample: zenoh.Sample) -> None:
-        try:
-            att = sample.attachment
-            inbox.put(
-                (
-                    str(sample.key_expr),
-                    sample.payload.to_bytes(),
-                    att.to_bytes() if att is not None else None,
-                )
-            )
-        except Exception:
-            pass
+    liveliness: queue.SimpleQueue[tuple[str, str]] = queue.SimpleQueue()
 
     def on_alive(sample: zenoh.Sample) -> None:
         with contextlib.suppress(Exception):
             parsed = keys.parse(str(sample.key_expr))
             if parsed is not None:
-                inbox.put(
+                liveliness.put(
                     ("@alive" if sample.kind == zenoh.SampleKind.PUT else "@gone", parsed.name)
                 )
 
@@ -256,8 +252,11 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     recorder = Recorder(scenario_dict, keys, journal)
     try:
         with zenoh.open(config) as session:
-            sub = session.declare_subscriber(keys.everything, on_sample)
+            sub = session.declare_subscriber(
+                keys.everything, zenoh.handlers.FifoChannel(INBOX_CAPACITY)
+            )
             live = session.liveliness().declare_subscriber(keys.alive_all, on_alive, history=True)
+            inbox = _Inbox(sub, liveliness)
             try:
                 if options.on_ready is not None:
                     options.on_ready(run_id, endpoint)
@@ -266,10 +265,10 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
                     argv = [sys.executable, "-m", module, "--config-json", str(config_files[pid])]
                     argv += child_zenoh + options.extra_args.get(pid, [])
                     procs[pid] = _spawn(argv, out_dir / "logs" / f"{pid}.log")
-                started = _start(
+                wall_t0 = _start(
                     session, keys, recorder, inbox, procs, procs_ids, options, stop, faults
                 )
-                if started:
+                if wall_t0 is not None:
                     _record(
                         session,
                         keys,
@@ -282,6 +281,7 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
                         faults,
                         progress,
                         scenario,
+                        wall_t0,
                     )
             finally:
                 live.undeclare()
@@ -298,7 +298,12 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     for pid, p in procs.items():
         if p.returncode not in (0, None) and not any(f.id == pid for f in faults):
             faults.append(
-                Fault(_last_t(recorder, pid, scenario), pid, "died", f"exit code {p.returncode}")
+                Fault(
+                    _last_t(recorder, pid, scenario),
+                    pid,
+                    FaultKind.DIED,
+                    f"exit code {p.returncode}",
+                )
             )
     for f in faults:
         recorder.record.add_fault(f)
@@ -351,36 +356,77 @@ def _last_t(recorder: Recorder, pid: str, scenario: Scenario) -> float:
     return max(recorder.synced.get(pid, 0), 0) * scenario.step_s
 
 
-def _drain(
-    recorder: Recorder, inbox: queue.SimpleQueue[Any], timeout_s: float, on_gone: Any
-) -> bool:
-    try:
-        item = inbox.get(timeout=timeout_s)
-    except queue.Empty:
+class _Inbox:
+    """What the runner hears: the samples of every key of the run, in the order they came,
+    from a Zenoh channel, and (ahead of them) the liveliness changes its callback queued.
+
+    The samples are not taken by a Python callback: Zenoh's receiving threads would then
+    wait for the interpreter's lock for every sample, behind the recording, and a link
+    whose thread waits reads no keep-alives either; at 100 agents on 2 cores the links
+    then expired and took what was queued on them. The channel is filled without the
+    lock, and the recording takes from it at its own pace.
+    """
+
+    def __init__(self, sub: Any, liveliness: queue.SimpleQueue[tuple[str, str]]) -> None:
+        self._sub = sub
+        self._liveliness = liveliness
+
+    def get_nowait(self) -> tuple[str, bytes, bytes | None] | tuple[str, str] | None:
+        """The next item (key, payload, attachment), or ("@alive" | "@gone", id), or None."""
+        with contextlib.suppress(queue.Empty):
+            return self._liveliness.get_nowait()
+        sample = self._sub.try_recv()
+        if sample is None:
+            return None
+        att = sample.attachment
+        return (
+            str(sample.key_expr),
+            sample.payload.to_bytes(),
+            att.to_bytes() if att is not None else None,
+        )
+
+    def get(self, timeout_s: float) -> tuple[str, bytes, bytes | None] | tuple[str, str] | None:
+        """The next item, waiting up to ``timeout_s`` for it (None if nothing came)."""
+        until = time.monotonic() + timeout_s
+        while True:
+            item = self.get_nowait()
+            if item is not None or time.monotonic() >= until:
+                return item
+            time.sleep(INBOX_POLL_S)
+
+
+def _drain(recorder: Recorder, inbox: _Inbox, timeout_s: float, on_gone: Any) -> bool:
+    """Record what has come, waiting up to ``timeout_s`` for the first item; True if
+    anything came. Returns after :data:`DRAIN_BUDGET_S` even if more is waiting (a
+    recording that cannot keep up would otherwise never return to its checks)."""
+    item = inbox.get(timeout_s)
+    if item is None:
         return False
-    while True:
+    until = time.monotonic() + DRAIN_BUDGET_S
+    while item is not None:
         if item[0] == "@gone":
             on_gone(item[1])
         elif item[0] != "@alive":
-            recorder.handle(*item)
-        try:
-            item = inbox.get_nowait()
-        except queue.Empty:
+            recorder.handle(*item)  # type: ignore[arg-type]
+        if time.monotonic() > until:
             return True
+        item = inbox.get_nowait()
+    return True
 
 
 def _start(
     session: zenoh.Session,
     keys: RunKeys,
     recorder: Recorder,
-    inbox: queue.SimpleQueue[Any],
+    inbox: _Inbox,
     procs: dict[str, subprocess.Popen[bytes]],
     procs_ids: list[str],
     options: RunOptions,
     stop: dict[str, bool],
     faults: list[Fault],
-) -> bool:
-    """Hello until everyone heard everyone, then say start. False if that never happens."""
+) -> float | None:
+    """Hello until everyone heard everyone, then say start; the start's wall-clock epoch
+    (s), or None if that never happens."""
     everyone = set(procs_ids) | {RUNNER_ID}
     deadline = time.monotonic() + options.start_timeout_s
     next_hello = 0.0
@@ -392,12 +438,13 @@ def _start(
             next_hello = now + hello_every_s
         _drain(recorder, inbox, 0.02, lambda _pid: None)
         if all(everyone - {p} <= recorder.hello.get(p, set()) for p in procs_ids):
+            wall_t0 = time.time() + 0.1
             session.put(
                 keys.ctl,
-                Ctl(CtlCommand.START, wall_t0=time.time() + 0.1).encode(),
+                Ctl(CtlCommand.START, wall_t0=wall_t0).encode(),
                 congestion_control=zenoh.CongestionControl.BLOCK,
             )
-            return True
+            return wall_t0
         dead = [pid for pid, p in procs.items() if p.poll() is not None]
         if dead or now > deadline:
             for pid in dead or [p for p in procs_ids if p not in recorder.hello]:
@@ -405,16 +452,17 @@ def _start(
                 detail = (
                     f"exit code {code} before start" if code is not None else "never said hello"
                 )
-                faults.append(Fault(0.0, pid, "died" if code is not None else "late", detail))
-            return False
-    return False
+                kind = FaultKind.DIED if code is not None else FaultKind.LATE
+                faults.append(Fault(0.0, pid, kind, detail))
+            return None
+    return None
 
 
 def _record(
     session: zenoh.Session,
     keys: RunKeys,
     recorder: Recorder,
-    inbox: queue.SimpleQueue[Any],
+    inbox: _Inbox,
     procs: dict[str, subprocess.Popen[bytes]],
     procs_ids: list[str],
     options: RunOptions,
@@ -422,9 +470,30 @@ def _record(
     faults: list[Fault],
     progress: _Progress,
     scenario: Scenario,
+    wall_t0: float,
 ) -> None:
-    """Record until every process has sent its final record, died, or stalled."""
+    """Record until every process has sent its final record, died, or stalled; in real
+    time, stop the run if the recording falls :data:`RECORDING_BEHIND_LIMIT_S` behind."""
     stop_sent = False
+    # Real time: how far ahead of true time each process's clock runs (wall s).
+    ahead_s = {pid: 0.0 for pid in procs_ids} | {
+        u.id: u.clock_offset_s / scenario.time_scale for u in scenario.uavs
+    }
+
+    def recording_behind_s() -> float | None:
+        """Wall s since the newest marker of the most current live process was due
+        (None before any has sent one, or when none is left)."""
+        now = time.time()
+        behind = []
+        for pid in procs_ids:
+            if pid in recorder.final or pid in recorder.gone:
+                continue
+            step = recorder.synced.get(pid, -1)
+            if step < 0:
+                continue  # not stepping yet
+            due = wall_t0 + step * scenario.step_s / scenario.time_scale - ahead_s[pid]
+            behind.append(now - due)
+        return min(behind) if behind else None
 
     # A lost liveliness token is only a suspicion: the final record of a process
     # that ended normally may still be on its way, and a loaded machine can
@@ -441,12 +510,12 @@ def _record(
         if pid in procs and pid not in recorder.final and pid not in recorder.gone:
             suspects.setdefault(pid, (time.monotonic(), recorder.synced.get(pid, -1)))
 
-    def fault(pid: str, kind: str, detail: str) -> None:
+    def fault(pid: str, kind: FaultKind, detail: str) -> None:
         recorder.gone.add(pid)
         suspects.pop(pid, None)
         t_s = _last_t(recorder, pid, scenario)
         faults.append(Fault(t_s, pid, kind, detail))
-        if kind == "frozen" and scenario.clock == "realtime":
+        if kind is FaultKind.FROZEN and scenario.clock == "realtime":
             frozen[pid] = (len(faults) - 1, recorder.synced.get(pid, -1))
         session.put(keys.ctl, Ctl(CtlCommand.PEER_GONE, peer=pid).encode())
         log.warning("process %s %s at t=%.1f s", pid, kind, t_s)
@@ -458,16 +527,20 @@ def _record(
         faults[index] = Fault(
             was.t_s,
             pid,
-            "stalled",
+            FaultKind.STALLED,
             f"no progress for {silent_s:.1f} s (its liveliness lost), then it went on",
         )
         recorder.gone.discard(pid)
         log.warning("process %s went on after %.1f s without progress", pid, silent_s)
 
+    recorded: set[str] = set()  # the processes told that their final record is in
     last_activity = wall_start = time.monotonic()
     while True:
         if _drain(recorder, inbox, 0.1, gone):
             last_activity = time.monotonic()
+        for pid in recorder.final.keys() - recorded:
+            session.put(keys.ctl, Ctl(CtlCommand.RECORDED, peer=pid).encode())
+            recorded.add(pid)
         for pid in procs_ids:
             step = recorder.synced.get(pid, -1)
             if pid in frozen and (step > frozen[pid][1] or pid in recorder.final):
@@ -485,22 +558,50 @@ def _record(
                 suspects.pop(pid, None)
                 continue
             if p.poll() is not None:
-                # Exited without its final record: give its last samples a moment.
+                # Exited without its final record: give its last samples a moment (a
+                # process that ends normally waits until its final record is in).
                 _drain(recorder, inbox, 0.3, gone)
                 if pid not in recorder.final:
-                    fault(pid, "died", f"exit code {p.returncode} before the end of the run")
+                    fault(
+                        pid, FaultKind.DIED, f"exit code {p.returncode} before the end of the run"
+                    )
             elif pid in suspects:
                 since, synced = suspects[pid]
                 if recorder.synced.get(pid, -1) > synced:
                     suspects.pop(pid)  # it is still stepping: a transient link loss
                 elif time.monotonic() - since > FROZEN_AFTER_S:
                     fault(
-                        pid, "frozen", "liveliness lost and no progress; the process is still there"
+                        pid,
+                        FaultKind.FROZEN,
+                        "liveliness lost and no progress; the process is still there",
                     )
         if all(pid in recorder.final or pid in recorder.gone for pid in procs_ids):
             break
         if recorder.journal_error is not None:
             stop["requested"] = True  # the disk is full: stop cleanly, keep what is written
+        if scenario.clock == "realtime" and not stop["requested"] and not recorder.final:
+            behind_s = recording_behind_s()
+            if behind_s is not None and behind_s > RECORDING_BEHIND_LIMIT_S:
+                t_s = recorder.sim_time_s
+                faults.append(
+                    Fault(
+                        t_s,
+                        RUNNER_ID,
+                        FaultKind.OVERLOADED,
+                        f"the recording fell {behind_s:.1f} s behind every process at"
+                        f" t={t_s:.1f} s: this machine cannot record {len(procs_ids)}"
+                        " processes in real time; the run was stopped there, with its"
+                        " records up to then",
+                    )
+                )
+                log.error(
+                    "the recording fell %.1f s behind every process at t=%.1f s: stopping"
+                    " the run (fewer processes, --clock lockstep, or a machine with more"
+                    " cores)",
+                    behind_s,
+                    t_s,
+                )
+                stop["requested"] = True
         if stop["requested"] and not stop_sent:
             session.put(keys.ctl, Ctl(CtlCommand.STOP).encode())
             stop_sent = True
@@ -509,7 +610,9 @@ def _record(
                 if pid not in recorder.final and pid not in recorder.gone:
                     recorder.gone.add(pid)
                     faults.append(
-                        Fault(_last_t(recorder, pid, scenario), pid, "frozen", "no progress")
+                        Fault(
+                            _last_t(recorder, pid, scenario), pid, FaultKind.FROZEN, "no progress"
+                        )
                     )
             break
     progress.update(recorder.sim_time_s, recorder.conflicts, len(recorder.los_pairs), final=True)

@@ -46,7 +46,9 @@ machines (docs/ARCHITECTURE.md, "Lockstep over Zenoh"):
    done in the same tick) the participant's final record is published (and,
    with a log_dir, written as the last line of the process's own record,
    kind "final"), then a final marker; SIGINT or SIGTERM end the loop the
-   same way, cleanly.
+   same way, cleanly. A process started by a runner then keeps its session
+   open until the runner confirms it has the final record (ctl `recorded`, at
+   most RECORDED_WAIT_S): a closing session drops what is still queued on it.
 """
 
 from __future__ import annotations
@@ -92,6 +94,11 @@ log = logging.getLogger(__name__)
 
 LATE_SILENCE_S = 0.5  # real time: a tick this late (wall s) transmits nothing
 MARKER_INTERVAL_S = 1.0  # real time: simulated s between end-of-step markers
+# At the end, a process started by a runner keeps its session open until the runner says
+# it has recorded its final record (ctl `recorded`), at most this long (wall s): closing a
+# session drops what is still queued on it, and a runner that fell behind (an overloaded
+# machine) may take seconds to get there. A runner that is gone costs this wait once.
+RECORDED_WAIT_S = 30.0
 # Real time: a sender unheard this long (simulated s) and then heard again is a gap.
 # A transmitter puts about four frames a second on the bus, positions and velocities
 # every 0.4-0.6 s each (broadcaster.schedule), and the channel models drop frames at the
@@ -192,6 +199,7 @@ class Node:
         self._synced: dict[str, int] = {}
         self._done_at: dict[str, int] = {}
         self._started: Ctl | None = None
+        self._recorded = False  # the runner has our final record (ctl `recorded`)
         self._stop_requested = False
         self.bad_samples = 0
         self._tick_t_s = 0.0
@@ -308,6 +316,8 @@ class Node:
                     self._peer_gone(str(ctl.peer))
                 elif ctl.cmd is CtlCommand.STOP:
                     self._stop_requested = True
+                elif ctl.cmd is CtlCommand.RECORDED and ctl.peer == self.settings.proc_id:
+                    self._recorded = True
         except Exception:
             # A bad sample on the air is counted and dropped; the node goes on.
             self.bad_samples += 1
@@ -576,8 +586,19 @@ class Node:
         self._put(
             session, self.keys.event(s.proc_id), FinalRecord(step * s.step_s, record).encode()
         )
-        # Give the router a moment to forward the last puts before the session closes.
-        time.sleep(0.2)
+        if s.start_wall_epoch_s is None:  # started by a runner: wait until it has it all
+            deadline = time.monotonic() + RECORDED_WAIT_S
+            while not self._recorded and time.monotonic() < deadline:
+                self._pump(participant, 0.05)
+            if not self._recorded:
+                log.warning(
+                    "%s: the runner did not confirm the final record within %.0f s",
+                    s.proc_id,
+                    RECORDED_WAIT_S,
+                )
+        else:
+            # Give the router a moment to forward the last puts before the session closes.
+            time.sleep(0.2)
 
     def _wait_peers(self, participant: Participant, step: int) -> None:
         silent_since = time.monotonic()

@@ -229,25 +229,30 @@ class CtlCommand(enum.Enum):
     START = "start"  # start stepping (at wall_t0 in real time)
     PEER_GONE = "peer_gone"  # stop waiting for `peer`
     STOP = "stop"  # end the run now, cleanly
+    RECORDED = "recorded"  # the runner has the final record of `peer`: it may close
+
+
+_NEEDS_PEER = frozenset({CtlCommand.PEER_GONE, CtlCommand.RECORDED})
 
 
 @dataclass(frozen=True)
 class Ctl:
-    """A runner control message: `wall_t0` (UNIX s) with START, `peer` with PEER_GONE."""
+    """A runner control message: `wall_t0` (UNIX s) with START, `peer` with PEER_GONE
+    and RECORDED."""
 
     cmd: CtlCommand
     wall_t0: float | None = None
     peer: str | None = None
 
     def __post_init__(self) -> None:
-        if self.cmd is CtlCommand.PEER_GONE and self.peer is None:
-            raise WireError("ctl: peer_gone needs the id of the peer")
+        if self.cmd in _NEEDS_PEER and self.peer is None:
+            raise WireError(f"ctl: {self.cmd.value} needs the id of the peer")
 
     def encode(self) -> bytes:
         obj: dict[str, Any] = {"cmd": self.cmd.value}
         if self.cmd is CtlCommand.START and self.wall_t0 is not None:
             obj["wall_t0"] = self.wall_t0
-        if self.cmd is CtlCommand.PEER_GONE:
+        if self.cmd in _NEEDS_PEER:
             obj["id"] = self.peer
         return _encode_json(obj)
 
@@ -265,8 +270,8 @@ class Ctl:
         ):
             raise WireError(f"ctl: wall_t0: {wall_t0!r}, allowed: a number (UNIX s)")
         peer = obj.get("id")
-        if cmd is CtlCommand.PEER_GONE and peer is None:
-            raise WireError("ctl: peer_gone without an id")
+        if cmd in _NEEDS_PEER and peer is None:
+            raise WireError(f"ctl: {cmd.value} without an id")
         return cls(
             cmd,
             float(wall_t0) if wall_t0 is not None else None,

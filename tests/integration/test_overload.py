@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -223,3 +224,52 @@ def test_a_short_stall_is_no_fault_and_a_long_one_is_reported_as_long_as_it_was(
         assert lost == list(range(lost[0], lost[-1] + 1)), lost
         assert lost[0] >= 120 and lost[-1] <= 120 + 36 / STEP_S + 20, (lost[0], lost[-1])
     assert len(lost) < 0.1 * n_ticks
+
+
+@pytest.mark.slow
+def test_a_recording_that_falls_behind_every_process_stops_the_run_and_keeps_its_records(
+    tmp_path: Path,
+) -> None:
+    """Real time, head_on at 2x: the runner's recording is held up (its progress hook
+    blocks once, as a runner starved of CPU would) for longer than
+    RECORDING_BEHIND_LIMIT_S, while both agents keep flying. The run is stopped with one
+    "overloaded" fault of the runner that says why, no agent is declared dead or frozen
+    (each one's final record came in before it closed), and every tick each agent
+    flew up to the stop is in trajectories.csv."""
+    from scenarios.runner import RECORDING_BEHIND_LIMIT_S, RunOptions, run_scenario
+    from scenarios.schema import load_scenario
+
+    scenario = dataclasses.replace(
+        load_scenario(REPO / "scenarios" / "head_on.yaml"),
+        clock="realtime",
+        time_scale=2.0,
+        duration_s=300.0,
+    )
+    held: list[float] = []
+
+    def hold_once(recorder: object) -> None:
+        if not held and getattr(recorder, "sim_time_s", 0.0) > 10.0:
+            held.append(time.monotonic())
+            time.sleep(RECORDING_BEHIND_LIMIT_S + 2.0)
+
+    out = tmp_path / "out"
+    result = run_scenario(scenario, RunOptions(out_dir=out, progress=False, on_progress=hold_once))
+    assert held, "the run never got going"
+    assert result.exit_code == 3
+    summary = result.summary
+    [fault] = summary["faults"]
+    assert (fault["id"], fault["kind"]) == ("runner", "overloaded"), fault
+    assert "behind every process" in fault["detail"] and "stopped" in fault["detail"]
+    # stopped right after the hold (at 2x, 32 wall s are 64 simulated s), long before the end
+    hold_sim_s = 2.0 * (RECORDING_BEHIND_LIMIT_S + 2.0)
+    assert 10.0 + hold_sim_s < summary["sim_time_s"] < 30.0 + hold_sim_s, summary["sim_time_s"]
+    assert summary["realtime"]["without_record"] == []
+    times: dict[str, set[int]] = defaultdict(set)
+    with (out / "trajectories.csv").open() as f:
+        for row in csv.DictReader(f):
+            times[row["id"]].add(round(float(row["t_s"]) / STEP_S))
+    assert scenario.step_s == STEP_S
+    assert sorted(times) == ["east", "west"]
+    for pid, ticks in times.items():
+        assert ticks == set(range(max(ticks) + 1)), pid  # every tick up to the stop
+        assert max(ticks) * STEP_S > 10.0 + hold_sim_s, pid  # it flew on through the hold

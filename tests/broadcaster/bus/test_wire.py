@@ -34,6 +34,7 @@ def test_every_message_round_trips() -> None:
         Ctl(CtlCommand.START, wall_t0=1.7e9),
         Ctl(CtlCommand.PEER_GONE, peer="uav3"),
         Ctl(CtlCommand.STOP),
+        Ctl(CtlCommand.RECORDED, peer="uav3"),
         TruthMessage(3.0, {"aircraft": [{"id": "uav1", "x_m": 1.5}], "tracks": []}),
         EventMessage(3.0, ({"id": "uav1", "kind": "resolution"},)),
         FinalRecord(60.0, {"id": "uav1", "adsb": {"sent": 3}}),
@@ -62,6 +63,10 @@ def test_the_byte_forms_are_the_documented_ones() -> None:
         "cmd": "peer_gone",
         "id": "x",
     }
+    assert json.loads(Ctl(CtlCommand.RECORDED, peer="x").encode()) == {
+        "cmd": "recorded",
+        "id": "x",
+    }
     assert TruthMessage(1.0, {"aircraft": []}).encode() == b'{"t_s": 1.0, "aircraft": []}'
 
 
@@ -84,6 +89,7 @@ def test_event_key_carries_events_or_the_final_record() -> None:
         (Hello, b'{"a": 1}'),
         (Ctl, b'{"cmd": "explode"}'),
         (Ctl, b'{"cmd": "peer_gone"}'),
+        (Ctl, b'{"cmd": "recorded"}'),
         (Ctl, b"[1]"),
         (TruthMessage, b'{"aircraft": []}'),
         (TruthMessage, b'{"t_s": "soon", "aircraft": []}'),

@@ -54,6 +54,7 @@ messages = st.one_of(
     st.builds(Ctl, st.just(CtlCommand.START), st.none() | finite),
     st.builds(Ctl, st.just(CtlCommand.STOP)),
     st.builds(lambda p: Ctl(CtlCommand.PEER_GONE, peer=p), ids),
+    st.builds(lambda p: Ctl(CtlCommand.RECORDED, peer=p), ids),
     st.builds(
         TruthMessage,
         finite,
