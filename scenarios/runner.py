@@ -75,8 +75,8 @@ RUNNER_ID = "runner"
 # CPU: tests/integration/test_overload.py).
 LEASE_S = 5.0
 FROZEN_AFTER_S = 2.0  # after the lease: silent this long with its token gone
-# Real time: the runner records every process's samples as they come (they queue in a
-# channel while it works, _Inbox). A run whose recording falls this far (wall s) behind
+# Real time: the runner records every process's samples as they come (they queue in its
+# inbox while it works). A run whose recording falls this far (wall s) behind
 # every process at once, a fleet far too large for the machine, is stopped with an
 # "overloaded" fault of the runner, keeping what it has: its figures would be those of
 # a machine that could not keep up, and the queue grows without end. One slow or stopped
@@ -84,8 +84,6 @@ FROZEN_AFTER_S = 2.0  # after the lease: silent this long with its token gone
 # loaded machine catches up (tests/integration/test_overload.py).
 RECORDING_BEHIND_LIMIT_S = 30.0
 DRAIN_BUDGET_S = 0.2  # the recording loop looks at its processes at least this often
-INBOX_CAPACITY = 1_000_000  # samples queued towards the recording before Zenoh blocks
-INBOX_POLL_S = 0.002  # how often an idle recording looks for samples (wall s)
 
 
 @dataclass(frozen=True)
@@ -223,13 +221,28 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     keys = RunKeys(run_id)
     endpoint = f"tcp/127.0.0.1:{_free_port()}"
     procs_ids = list(process_ids(scenario))
-    liveliness: queue.SimpleQueue[tuple[str, str]] = queue.SimpleQueue()
+    inbox: queue.SimpleQueue[tuple[str, bytes, bytes | None] | tuple[str, str]] = (
+        queue.SimpleQueue()
+    )
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        try:
+            att = sample.attachment
+            inbox.put(
+                (
+                    str(sample.key_expr),
+                    sample.payload.to_bytes(),
+                    att.to_bytes() if att is not None else None,
+                )
+            )
+        except Exception:
+            pass
 
     def on_alive(sample: zenoh.Sample) -> None:
         with contextlib.suppress(Exception):
             parsed = keys.parse(str(sample.key_expr))
             if parsed is not None:
-                liveliness.put(
+                inbox.put(
                     ("@alive" if sample.kind == zenoh.SampleKind.PUT else "@gone", parsed.name)
                 )
 
@@ -252,11 +265,8 @@ def run_scenario(scenario: Scenario, options: RunOptions) -> RunResult:
     recorder = Recorder(scenario_dict, keys, journal)
     try:
         with zenoh.open(config) as session:
-            sub = session.declare_subscriber(
-                keys.everything, zenoh.handlers.FifoChannel(INBOX_CAPACITY)
-            )
+            sub = session.declare_subscriber(keys.everything, on_sample)
             live = session.liveliness().declare_subscriber(keys.alive_all, on_alive, history=True)
-            inbox = _Inbox(sub, liveliness)
             try:
                 if options.on_ready is not None:
                     options.on_ready(run_id, endpoint)
@@ -356,69 +366,35 @@ def _last_t(recorder: Recorder, pid: str, scenario: Scenario) -> float:
     return max(recorder.synced.get(pid, 0), 0) * scenario.step_s
 
 
-class _Inbox:
-    """What the runner hears: the samples of every key of the run, in the order they came,
-    from a Zenoh channel, and (ahead of them) the liveliness changes its callback queued.
-
-    The samples are not taken by a Python callback: Zenoh's receiving threads would then
-    wait for the interpreter's lock for every sample, behind the recording, and a link
-    whose thread waits reads no keep-alives either; at 100 agents on 2 cores the links
-    then expired and took what was queued on them. The channel is filled without the
-    lock, and the recording takes from it at its own pace.
-    """
-
-    def __init__(self, sub: Any, liveliness: queue.SimpleQueue[tuple[str, str]]) -> None:
-        self._sub = sub
-        self._liveliness = liveliness
-
-    def get_nowait(self) -> tuple[str, bytes, bytes | None] | tuple[str, str] | None:
-        """The next item (key, payload, attachment), or ("@alive" | "@gone", id), or None."""
-        with contextlib.suppress(queue.Empty):
-            return self._liveliness.get_nowait()
-        sample = self._sub.try_recv()
-        if sample is None:
-            return None
-        att = sample.attachment
-        return (
-            str(sample.key_expr),
-            sample.payload.to_bytes(),
-            att.to_bytes() if att is not None else None,
-        )
-
-    def get(self, timeout_s: float) -> tuple[str, bytes, bytes | None] | tuple[str, str] | None:
-        """The next item, waiting up to ``timeout_s`` for it (None if nothing came)."""
-        until = time.monotonic() + timeout_s
-        while True:
-            item = self.get_nowait()
-            if item is not None or time.monotonic() >= until:
-                return item
-            time.sleep(INBOX_POLL_S)
-
-
-def _drain(recorder: Recorder, inbox: _Inbox, timeout_s: float, on_gone: Any) -> bool:
+def _drain(
+    recorder: Recorder, inbox: queue.SimpleQueue[Any], timeout_s: float, on_gone: Any
+) -> bool:
     """Record what has come, waiting up to ``timeout_s`` for the first item; True if
     anything came. Returns after :data:`DRAIN_BUDGET_S` even if more is waiting (a
     recording that cannot keep up would otherwise never return to its checks)."""
-    item = inbox.get(timeout_s)
-    if item is None:
+    try:
+        item = inbox.get(timeout=timeout_s)
+    except queue.Empty:
         return False
     until = time.monotonic() + DRAIN_BUDGET_S
-    while item is not None:
+    while True:
         if item[0] == "@gone":
             on_gone(item[1])
         elif item[0] != "@alive":
-            recorder.handle(*item)  # type: ignore[arg-type]
+            recorder.handle(*item)
         if time.monotonic() > until:
             return True
-        item = inbox.get_nowait()
-    return True
+        try:
+            item = inbox.get_nowait()
+        except queue.Empty:
+            return True
 
 
 def _start(
     session: zenoh.Session,
     keys: RunKeys,
     recorder: Recorder,
-    inbox: _Inbox,
+    inbox: queue.SimpleQueue[Any],
     procs: dict[str, subprocess.Popen[bytes]],
     procs_ids: list[str],
     options: RunOptions,
@@ -462,7 +438,7 @@ def _record(
     session: zenoh.Session,
     keys: RunKeys,
     recorder: Recorder,
-    inbox: _Inbox,
+    inbox: queue.SimpleQueue[Any],
     procs: dict[str, subprocess.Popen[bytes]],
     procs_ids: list[str],
     options: RunOptions,
