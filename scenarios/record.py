@@ -75,6 +75,7 @@ __all__ = [
     "AdsbStats",
     "Event",
     "Fault",
+    "FaultKind",
     "Record",
     "RecordFormatError",
     "TrackSample",
@@ -566,7 +567,14 @@ def load_record(out_dir: str | Path) -> Record:
                 )
         for f in summary.get("faults", []):
             detail = str(f.get("detail") or "")
-            rec.faults.append(Fault(float(f["t_s"]), str(f["id"]), FaultKind(f["kind"]), detail))
+            try:
+                kind = FaultKind(f["kind"])
+            except ValueError:
+                allowed = ", ".join(k.value for k in FaultKind)
+                raise RecordFormatError(
+                    f"{summary_path}: faults: kind {f['kind']!r}, allowed: {allowed}", f["kind"]
+                ) from None
+            rec.faults.append(Fault(float(f["t_s"]), str(f["id"]), kind, detail))
     return rec
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -22,8 +23,8 @@ from scenarios.campaign.stats import (
     wilson_interval,
 )
 
-GOLDEN = Path(__file__).resolve().parents[1] / "golden"
-
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "golden"))
+from record import reference_dir
 
 # --------------------------------------------------------------------------- Wilson
 
@@ -193,7 +194,7 @@ def test_ipr_ci_leaves_out_resamples_without_baseline_los() -> None:
 
 def _golden(name: str) -> dict:
     """A recorded summary as data (the AVX-512 machines' record, whose figures these use)."""
-    path = GOLDEN / "x86-64-v4" / name / "summary.json"
+    path = reference_dir(name, "x86-64-v4") / "summary.json"
     return json.loads(path.read_text())
 
 
