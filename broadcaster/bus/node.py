@@ -47,8 +47,10 @@ machines (docs/ARCHITECTURE.md, "Lockstep over Zenoh"):
    with a log_dir, written as the last line of the process's own record,
    kind "final"), then a final marker; SIGINT or SIGTERM end the loop the
    same way, cleanly. A process started by a runner then keeps its session
-   open until the runner confirms it has the final record (ctl `recorded`, at
-   most RECORDED_WAIT_S): a closing session drops what is still queued on it.
+   open until the runner confirms it has the final record, which it does once
+   it has every process's (ctl `recorded`, at most RECORDED_WAIT_S): a closing
+   session drops what is still queued on it, and its going could overtake its
+   last frames on their way to a slower peer.
 """
 
 from __future__ import annotations

@@ -229,7 +229,7 @@ class CtlCommand(enum.Enum):
     START = "start"  # start stepping (at wall_t0 in real time)
     PEER_GONE = "peer_gone"  # stop waiting for `peer`
     STOP = "stop"  # end the run now, cleanly
-    RECORDED = "recorded"  # the runner has the final record of `peer`: it may close
+    RECORDED = "recorded"  # the runner has the final records of `peer` and the others: close
 
 
 _NEEDS_PEER = frozenset({CtlCommand.PEER_GONE, CtlCommand.RECORDED})

@@ -52,7 +52,7 @@ def two_pairs(range_m: float | None) -> dict:
     return scenario
 
 
-def run(tmp_path: Path, name: str, scenario: dict, *extra: str) -> dict:
+def run(tmp_path: Path, name: str, scenario: dict, *extra: str) -> tuple[dict, dict]:
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(scenario))
     out = tmp_path / name
@@ -65,7 +65,8 @@ def run(tmp_path: Path, name: str, scenario: dict, *extra: str) -> dict:
         cwd=REPO,
     )
     assert proc.returncode == 0, proc.stderr
-    return json.loads((out / "summary.json").read_text())
+    processes = json.loads((out / "processes.json").read_text())
+    return json.loads((out / "summary.json").read_text()), processes
 
 
 def assert_resolved(summary: dict) -> None:
@@ -79,16 +80,26 @@ def assert_resolved(summary: dict) -> None:
 def test_an_agent_hears_only_senders_within_its_range(tmp_path, clock):
     # 10x: at 20x a run beside the overload test (20 agents on one CPU) fell behind
     extra = ["--clock", "realtime", "--time-scale", "10"] if clock == "realtime" else []
-    summary = run(tmp_path, "ranged", two_pairs(10_000.0), *extra)
+    summary, processes = run(tmp_path, "ranged", two_pairs(10_000.0), *extra)
     assert_resolved(summary)
     aircraft = summary["aircraft"]
     for uid, a in aircraft.items():
-        heard = a["adsb"]["delivered"] + a["adsb"]["lost"]
-        partner_sent = aircraft[PARTNER[uid]]["adsb"]["sent"]
-        others_sent = sum(
-            aircraft[o]["adsb"]["sent"] for o in aircraft if o not in (uid, PARTNER[uid])
+        partner = PARTNER[uid]
+        # What reached its ADS-B subscription: what it heard, plus what its per-sender
+        # rate limit dropped of a backlog delivered at once (a receiver held up ~2 wall s
+        # at 10x on a loaded machine; broadcaster.bus.rate_limit). A sender's ticks more
+        # than 0.5 s late transmit nothing (frames_not_sent_late), though the agent
+        # counted them sent. On a quiet machine both are 0; lockstep has neither.
+        rate_limited = processes[uid].get("rate_limited", {})
+        heard = (
+            a["adsb"]["delivered"]
+            + a["adsb"]["lost"]
+            + rate_limited.get(aircraft[partner]["icao"], 0)
         )
-        assert heard == pytest.approx(partner_sent, rel=0.05), uid
+        partner_put = aircraft[partner]["adsb"]["sent"] - processes[partner]["frames_not_sent_late"]
+        others_sent = sum(aircraft[o]["adsb"]["sent"] for o in aircraft if o not in (uid, partner))
+        assert heard == pytest.approx(partner_put, rel=0.05), (uid, processes[uid])
+        assert set(rate_limited) <= {aircraft[partner]["icao"]}, uid
         if clock == "lockstep":
             # every frame of the other pair reached it and was dropped, counted
             assert a["adsb"]["out_of_range"] == pytest.approx(others_sent, rel=0.02), uid
@@ -98,7 +109,7 @@ def test_an_agent_hears_only_senders_within_its_range(tmp_path, clock):
 
 
 def test_without_a_range_every_agent_hears_the_whole_fleet(tmp_path):
-    summary = run(tmp_path, "unlimited", two_pairs(None))
+    summary, _ = run(tmp_path, "unlimited", two_pairs(None))
     assert_resolved(summary)
     aircraft = summary["aircraft"]
     for uid, a in aircraft.items():
