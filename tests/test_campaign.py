@@ -281,3 +281,16 @@ def test_a_rerun_through_the_distributed_run_gives_the_same_figures(
     assert code == 0, text
     assert "same figures as the campaign" in text
     assert (out / "rerun" / "pairwise-0000__cooperative__perfect" / "scenario.yaml").exists()
+
+
+def test_the_table_names_each_sweep_point_of_a_family_in_full() -> None:
+    """Two groups of one family that differ only in their sweep point are told apart."""
+    from scenarios.campaign.report import Group, format_table
+
+    def group(point: str) -> Group:
+        return Group("converging", point, "cooperative", "perfect", (), (), 0, {"n_cases": 3})
+
+    lines = format_table([group("speed_mps=[15, 25]"), group("speed_mps=[40, 55]")]).splitlines()
+    assert lines[2].startswith("converging speed_mps=[15, 25] ")
+    assert lines[3].startswith("converging speed_mps=[40, 55] ")
+    assert len({len(line) for line in lines}) == 1  # the columns still line up

@@ -154,9 +154,11 @@ def _ci(value: Any, digits: int = 2, pct: bool = False) -> str:
 
 
 def format_table(groups: Sequence[Group]) -> str:
-    """The terminal table: one line per group."""
+    """The terminal table: one line per group, each group's whole name (its sweep
+    point tells groups of one family apart)."""
+    width = max([22, *(len(g.name) for g in groups)])
     head = (
-        f"{'group':<22} {'method':<12} {'channel':<10} {'n':>5} {'LoS rate %':>20} "
+        f"{'group':<{width}} {'method':<12} {'channel':<10} {'n':>5} {'LoS rate %':>20} "
         f"{'IPR':>20} {'DEP':>20} {'extra path %':>20} {'track err m':>20} {'NMAC':>5} "
         f"{'err':>4}"
     )
@@ -164,7 +166,7 @@ def format_table(groups: Sequence[Group]) -> str:
     for g in groups:
         m = g.metrics
         lines.append(
-            f"{g.name[:22]:<22} {g.method:<12} {g.channel[:10]:<10} {m.get('n_cases', 0):>5} "
+            f"{g.name:<{width}} {g.method:<12} {g.channel[:10]:<10} {m.get('n_cases', 0):>5} "
             f"{_ci(m.get('los_rate'), 1, pct=True):>20} {_ci(m.get('ipr')):>20} "
             f"{_ci(m.get('dep')):>20} {_ci(m.get('extra_path_pct'), 1):>20} "
             f"{_ci(m.get('track_rmse_m'), 1):>20} "
