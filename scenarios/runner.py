@@ -520,7 +520,11 @@ def _record(
         uncounted, depending on the machine's load.
         """
         for pid in recorder.final:
-            session.put(keys.ctl, Ctl(CtlCommand.RECORDED, peer=pid).encode())
+            session.put(
+                keys.ctl,
+                Ctl(CtlCommand.RECORDED, peer=pid).encode(),
+                congestion_control=zenoh.CongestionControl.BLOCK,  # never dropped
+            )
 
     last_activity = wall_start = time.monotonic()
     while True:
