@@ -5,8 +5,11 @@ ticks and stamps what it hears by that clock (broadcaster.bus.node). The runs ar
 time (`--clock realtime`), real processes, real Zenoh. The offsets are in simulated
 seconds (wall seconds at time scale 1), so a run at time scale k keeps the skew the
 trackers see (0.5 s of flight) while the wall offset is 0.5/k s; the real-time runs are
-sped up to fit a test: head_on at 20x (~17 s of wall time), ring8 at 10x and only up to
-t = 600 s, past the middle where all 28 pairs meet (~65 s; its 1,300 s would take 130 s).
+sped up to fit a test: head_on at 20x (~17 s of wall time), ring8 at 5x and only up to
+t = 600 s, past the middle where all 28 pairs meet (~125 s). At 10x, beside the suite's
+other worker on 2 cores, its nine processes ran a third to a half of their ticks late,
+silenced hundreds of frames each (a tick 0.5 s late transmits nothing), and one pair lost
+separation: what an overloaded machine gives, not what the clocks do.
 
 What must hold: no loss of separation, every UAV resolves (and in head_on both turn and
 arrive), no process is reported as a fault; and the skew is visible in the latency
@@ -104,18 +107,18 @@ def test_ring8_with_skewed_clocks_resolves_through_the_middle(tmp_path: Path) ->
     out = tmp_path / "out"
     proc = uavsim(
         "run", str(scenario), "--out", str(out), "--quiet", "--clock", "realtime",
-        "--time-scale", "10", "--duration-s", "600",
+        "--time-scale", "5", "--duration-s", "600",
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-2000:]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["faults"] == []
     assert summary["los_count"] == 0 and summary["min_separation_m"] > 3000.0
     assert all(a["resolutions"] for a in summary["aircraft"].values())
-    # seen from the two receivers on GNSS time, per sender: d ahead -> d/10 s earlier
+    # seen from the two receivers on GNSS time, per sender: d ahead -> d/5 s earlier
     icao = {i: a["icao"] for i, a in summary["aircraft"].items()}
     for receiver in ("ring6", "ring7"):
         p50 = {
             s: delivery_p50_ms(out, receiver, icao[s]) for s in ("ring0", "ring1", "ring2", "ring3")
         }
-        assert 70.0 < p50["ring1"] - p50["ring0"] < 130.0, (receiver, p50)  # 1 s apart
-        assert 25.0 < p50["ring3"] - p50["ring2"] < 75.0, (receiver, p50)  # 0.5 s apart
+        assert 140.0 < p50["ring1"] - p50["ring0"] < 260.0, (receiver, p50)  # 1 s apart
+        assert 50.0 < p50["ring3"] - p50["ring2"] < 150.0, (receiver, p50)  # 0.5 s apart
