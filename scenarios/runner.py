@@ -509,23 +509,6 @@ def _record(
         recorder.gone.discard(pid)
         log.warning("process %s went on after %.1f s without progress", pid, silent_s)
 
-    def confirm_final_records() -> None:
-        """Tell each process with its final record in that it may close its session.
-
-        Only once every process is in or gone: a process's final record says it has
-        ended its last step, and in lockstep that it has heard every peer's frames of it.
-        Told earlier, a fast process closed while its last frames were still queued
-        towards a slower one, and the news of its going (its liveliness) could overtake
-        them: the slower one then stopped waiting for them, and a frame or two went
-        uncounted, depending on the machine's load.
-        """
-        for pid in recorder.final:
-            session.put(
-                keys.ctl,
-                Ctl(CtlCommand.RECORDED, peer=pid).encode(),
-                congestion_control=zenoh.CongestionControl.BLOCK,  # never dropped
-            )
-
     last_activity = wall_start = time.monotonic()
     while True:
         if _drain(recorder, inbox, 0.1, gone):
@@ -565,7 +548,6 @@ def _record(
                         "liveliness lost and no progress; the process is still there",
                     )
         if all(pid in recorder.final or pid in recorder.gone for pid in procs_ids):
-            confirm_final_records()
             break
         if recorder.journal_error is not None:
             stop["requested"] = True  # the disk is full: stop cleanly, keep what is written
@@ -604,8 +586,19 @@ def _record(
                             _last_t(recorder, pid, scenario), pid, FaultKind.FROZEN, "no progress"
                         )
                     )
-            confirm_final_records()
             break
+    # Every process is in or gone: tell each one with its final record in that it may close
+    # its session. Not earlier: a process's final record says it has ended its last step,
+    # and in lockstep that it has heard every peer's frames of it. Told at once, a fast
+    # process closed while its last frames were still queued towards a slower one, and the
+    # news of its going (its liveliness) could overtake them: the slower one stopped
+    # waiting for them, and a frame or two went uncounted, depending on the machine's load.
+    for pid in recorder.final:
+        session.put(
+            keys.ctl,
+            Ctl(CtlCommand.RECORDED, peer=pid).encode(),
+            congestion_control=zenoh.CongestionControl.BLOCK,  # never dropped
+        )
     progress.update(recorder.sim_time_s, recorder.conflicts, len(recorder.los_pairs), final=True)
 
 
